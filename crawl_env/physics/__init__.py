@@ -1,0 +1,22 @@
+"""The physics of crawl_env: numpy, scipy and numba only; never imports gymnasium.
+
+Conventions, written down once
+------------------------------
+* Lengths are in body lengths ``L`` (default 1), time in the units of ``dt``; friction
+  coefficients are per node (worm) or per unit reference area (sheet).
+* Bodies are overdamped: every node obeys ``D_i v_i = G_i``, friction against internal
+  force. Internal forces (elasticity, active moments, contraction) sum to zero force and
+  zero torque in every configuration.
+* Worm: nodes ``x_0 .. x_n``, **node 0 is the head**; reset straight with the head along
+  ``+x`` and the centroid at the origin, ``x_i = (L/2 - s_i, 0)``, ``s_i = i L / n``.
+  Bending moments act at interior nodes ``1 .. n-1`` as three forces normal to the chord
+  ``x_{i+1} - x_{i-1}`` and enter the balance with the paper's sign,
+  ``D_i v_i = -dPhi/dx_i - f^M_i``. A wave ``M_i = A sin(omega t - k s_i)`` with
+  ``k > 0`` travels head to tail; with ``mu_n > mu_t`` the worm then moves head first
+  (``+x``), against the wave.
+* Forward is ``+x``. The reward of a step is the displacement of the body centroid along
+  ``+x`` in body lengths.
+* The theorem (Munoz, Condamin & Doste): under homogeneous isotropic friction the
+  friction-weighted (contact) centroid never moves. The implicit solvers keep it fixed to
+  round-off, not to solver tolerance.
+"""

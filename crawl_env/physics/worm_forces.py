@@ -1,0 +1,386 @@
+"""Forces of the overdamped worm and their analytic Jacobian (numba kernels, one worm).
+
+Conventions (see ``crawl_env.physics``): nodes ``x: (n_nodes, 2)``, node 0 is the head;
+segment ``j`` joins nodes ``j`` and ``j + 1``; interior node ``i`` joins ``a = x_i - x_{i-1}``
+and ``b = x_{i+1} - x_i``.
+
+The *internal force* is the right-hand side of the nodal balance ``D_i v_i = G_i``::
+
+    G = -dPhi/dx - f^M
+
+with the elastic energy ``Phi = sum_j k_s (|x_{j+1} - x_j| - l0)^2 + sum_i k_b sin^2(theta_i)``
+and ``f^M`` the three-force decomposition of the bending moments (the paper's sign).
+``sum_i G_i == 0`` for every configuration, and the columns of ``dG/dx`` sum to zero too:
+that is what keeps the friction-weighted centroid fixed, even inside one Newton iteration.
+
+Regularisation, which only acts on strongly folded shapes:
+
+* The chord ``d = x_{i+1} - x_{i-1}`` is normalised by ``s(|d|) = |d|`` for
+  ``|d| >= d_min = CHORD_MIN * l0`` and by ``(|d|^2 + d_min^2) / (2 d_min)`` below (C^1):
+  a joint folded onto itself (``d -> 0``, joint angle near 180 degrees) gets a tangent that
+  fades to zero instead of an undefined direction. Exact for joint angles below ~150 degrees.
+* The lever arms ``l-, l+`` of the moment forces are replaced below ``l_min = LEVER_MIN * l0``
+  by ``l_min / 2 + (l_min / 2) / (1 + 2 (l_min - l) / l_min)`` (C^1, never below
+  ``l_min / 2``), so a moment never exerts more than ``M / l_min``. Exact while
+  ``l-, l+ >= l_min`` (joint angles below ~150 degrees).
+* A segment's length enters the stretching energy as ``|d|`` above
+  ``SEGMENT_MIN * l0`` and as the same C^1 blend as the chord below, so a segment crushed
+  to a point by huge moments has a smooth energy. ``sin^2(theta) = (a x b)^2 / (|a|^2 |b|^2)``
+  uses ``|a|^2 + eps^2``, ``eps = LENGTH_EPS * l0``.
+
+All kernels here add into caller-owned arrays, so the solver allocates nothing per call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+CHORD_MIN = 0.5  # d_min / l0
+LEVER_MIN = 0.25  # l_min / l0
+SEGMENT_MIN = 0.1  # segment length below which the stretching energy is blended
+LENGTH_EPS = 1e-9  # eps / l0
+
+# Each interior-node term depends on (a, b); d(a, b)/d(x_{i-1}, x_i, x_{i+1}) per node:
+_CA = np.array([-1.0, 1.0, 0.0])
+_CB = np.array([0.0, -1.0, 1.0])
+
+
+@njit(cache=True, inline="always")
+def _lever(l, l_min):
+    """Regularised lever arm and its derivative: ``l`` above ``l_min``, C^1 below."""
+    if l >= l_min:
+        return l, 1.0
+    r = 1.0 / (1.0 + 2.0 * (l_min - l) / l_min)
+    return 0.5 * l_min * (1.0 + r), r * r
+
+
+@njit(cache=True, inline="always")
+def _tangent(dx, dy, d_min):
+    """Regularised unit vector of ``d`` and ``P = dt/dd`` as ``(tx, ty, p00, p01, p11)``.
+
+    ``t = d / s``, ``s = |d|`` above ``d_min`` and ``(|d|^2 + d_min^2)/(2 d_min)`` below;
+    ``P = I/s - g d d^T / s^2`` with ``g = 1 / max(|d|, d_min)``.
+    """
+    norm = np.sqrt(dx * dx + dy * dy)
+    if norm >= d_min:
+        s = norm
+        g = 1.0 / norm
+    else:
+        s = (norm * norm + d_min * d_min) / (2.0 * d_min)
+        g = 1.0 / d_min
+    inv = 1.0 / s
+    gs = g * inv * inv
+    return dx * inv, dy * inv, inv - gs * dx * dx, -gs * dx * dy, inv - gs * dy * dy
+
+
+@njit(cache=True, inline="always")
+def _segment(dx, dy, d_min):
+    """Blended length ``s`` of a segment ``d`` and ``g`` with ``ds/dd = g d``."""
+    norm = np.sqrt(dx * dx + dy * dy)
+    if norm >= d_min:
+        return norm, 1.0 / norm
+    return (norm * norm + d_min * d_min) / (2.0 * d_min), 1.0 / d_min
+
+
+@njit(cache=True)
+def _chord(x, i, n_nodes, d_min):
+    """Chord tangent of node ``i`` (end nodes use their own segment), ``P``, and the
+    indices ``lo, hi`` with ``d = x_hi - x_lo``."""
+    lo = i - 1 if i > 0 else 0
+    hi = i + 1 if i < n_nodes - 1 else n_nodes - 1
+    tx, ty, p00, p01, p11 = _tangent(x[hi, 0] - x[lo, 0], x[hi, 1] - x[lo, 1], d_min)
+    return tx, ty, p00, p01, p11, lo, hi
+
+
+@njit(cache=True)
+def elastic_energy(x, l0, k_s, k_b):
+    """``Phi(x)`` for one worm ``x: (n_nodes, 2)``."""
+    n_nodes = x.shape[0]
+    eps2 = (LENGTH_EPS * l0) ** 2
+    phi = 0.0
+    for j in range(n_nodes - 1):
+        length, _ = _segment(x[j + 1, 0] - x[j, 0], x[j + 1, 1] - x[j, 1], SEGMENT_MIN * l0)
+        phi += k_s * (length - l0) ** 2
+    for i in range(1, n_nodes - 1):
+        ax = x[i, 0] - x[i - 1, 0]
+        ay = x[i, 1] - x[i - 1, 1]
+        bx = x[i + 1, 0] - x[i, 0]
+        by = x[i + 1, 1] - x[i, 1]
+        c = ax * by - ay * bx
+        phi += k_b * c * c / ((ax * ax + ay * ay + eps2) * (bx * bx + by * by + eps2))
+    return phi
+
+
+@njit(cache=True)
+def add_internal_forces(x, moments, l0, k_s, k_b, out):
+    """Add ``G(x) = -dPhi/dx - f^M`` to ``out: (n_nodes, 2)``.
+
+    ``moments: (n_nodes,)`` holds ``M_i`` at every node; the end values are not used.
+    """
+    n_nodes = x.shape[0]
+    eps2 = (LENGTH_EPS * l0) ** 2
+    d_min = CHORD_MIN * l0
+    l_min = LEVER_MIN * l0
+    for j in range(n_nodes - 1):
+        dx = x[j + 1, 0] - x[j, 0]
+        dy = x[j + 1, 1] - x[j, 1]
+        length, inv = _segment(dx, dy, SEGMENT_MIN * l0)
+        g = 2.0 * k_s * (length - l0) * inv
+        out[j + 1, 0] -= g * dx
+        out[j + 1, 1] -= g * dy
+        out[j, 0] += g * dx
+        out[j, 1] += g * dy
+    for i in range(1, n_nodes - 1):
+        ax = x[i, 0] - x[i - 1, 0]
+        ay = x[i, 1] - x[i - 1, 1]
+        bx = x[i + 1, 0] - x[i, 0]
+        by = x[i + 1, 1] - x[i, 1]
+        # bending: f_a = dPhi/da, f_b = dPhi/db
+        c = ax * by - ay * bx
+        p = ax * ax + ay * ay + eps2
+        q = bx * bx + by * by + eps2
+        cg = 2.0 * k_b * c / (p * q)
+        fax = cg * (by - c * ax / p)
+        fay = cg * (-bx - c * ay / p)
+        fbx = cg * (-ay - c * bx / q)
+        fby = cg * (ax - c * by / q)
+        out[i - 1, 0] += fax
+        out[i - 1, 1] += fay
+        out[i, 0] += fbx - fax
+        out[i, 1] += fby - fay
+        out[i + 1, 0] -= fbx
+        out[i + 1, 1] -= fby
+        # moments: f- at i-1, f+ at i+1, fo = -(f- + f+) at i; G gets -f^M
+        m = moments[i]
+        if m == 0.0:
+            continue
+        tx, ty, _, _, _ = _tangent(ax + bx, ay + by, d_min)
+        lm, _ = _lever(ax * tx + ay * ty, l_min)
+        lp, _ = _lever(bx * tx + by * ty, l_min)
+        # nrm = (-ty, tx); f- = -m/(2 lm) nrm, f+ = -m/(2 lp) nrm
+        cm = -0.5 * m / lm
+        cp = -0.5 * m / lp
+        out[i - 1, 0] -= cm * -ty
+        out[i - 1, 1] -= cm * tx
+        out[i + 1, 0] -= cp * -ty
+        out[i + 1, 1] -= cp * tx
+        out[i, 0] += (cm + cp) * -ty
+        out[i, 1] += (cm + cp) * tx
+
+
+@njit(cache=True)
+def _add_block(jac, r, s, scale, h00, h01, h10, h11):
+    """``jac[2r:2r+2, 2s:2s+2] += scale * [[h00, h01], [h10, h11]]``."""
+    jac[2 * r, 2 * s] += scale * h00
+    jac[2 * r, 2 * s + 1] += scale * h01
+    jac[2 * r + 1, 2 * s] += scale * h10
+    jac[2 * r + 1, 2 * s + 1] += scale * h11
+
+
+@njit(cache=True)
+def _scatter_ab(jac, i, scale, da, db):
+    """Add ``scale *`` the Jacobian of the forces on nodes ``i-1, i, i+1`` to ``jac``.
+
+    ``da[r], db[r]: (2, 2)`` are d(force on node i-1+r)/da and /db; since ``a`` and ``b``
+    depend on node ``s`` with the coefficients ``_CA[s]``, ``_CB[s]``, block ``(r, s)`` is
+    ``_CA[s] da[r] + _CB[s] db[r]``.
+    """
+    for r in range(3):
+        for s in range(3):
+            ca = _CA[s]
+            cb = _CB[s]
+            _add_block(
+                jac,
+                i - 1 + r,
+                i - 1 + s,
+                scale,
+                ca * da[r, 0, 0] + cb * db[r, 0, 0],
+                ca * da[r, 0, 1] + cb * db[r, 0, 1],
+                ca * da[r, 1, 0] + cb * db[r, 1, 0],
+                ca * da[r, 1, 1] + cb * db[r, 1, 1],
+            )
+
+
+@njit(cache=True)
+def add_internal_jacobian(x, moments, l0, k_s, k_b, scale, jac, da, db):
+    """Add ``scale * dG/dx`` to ``jac: (2 n_nodes, 2 n_nodes)`` (dofs interleaved x, y).
+
+    ``da, db: (3, 2, 2)`` are scratch: the derivatives of the forces on nodes
+    ``i-1, i, i+1`` with respect to ``a`` and ``b``.
+    """
+    n_nodes = x.shape[0]
+    eps2 = (LENGTH_EPS * l0) ** 2
+    d_min = CHORD_MIN * l0
+    l_min = LEVER_MIN * l0
+    # stretching, Phi_j = k_s (s - l0)^2 with ds/dd = g d:
+    # H = 2 k_s [g^2 d d^T + (s - l0) d(g d)/dd], d(g d)/dd = (I - t t^T)/|d| or I/d_min;
+    # dG_{j+1}/dx_{j+1} = -H, dG_{j+1}/dx_j = H, and symmetrically
+    seg_min = SEGMENT_MIN * l0
+    for j in range(n_nodes - 1):
+        dx = x[j + 1, 0] - x[j, 0]
+        dy = x[j + 1, 1] - x[j, 1]
+        length, g = _segment(dx, dy, seg_min)
+        stretch = length - l0
+        g3 = g * g * g if dx * dx + dy * dy >= seg_min * seg_min else 0.0
+        iso = 2.0 * k_s * stretch * g
+        ani = 2.0 * k_s * (g * g - stretch * g3)
+        h00 = iso + ani * dx * dx
+        h01 = ani * dx * dy
+        h11 = iso + ani * dy * dy
+        _add_block(jac, j, j, -scale, h00, h01, h01, h11)
+        _add_block(jac, j + 1, j + 1, -scale, h00, h01, h01, h11)
+        _add_block(jac, j, j + 1, scale, h00, h01, h01, h11)
+        _add_block(jac, j + 1, j, scale, h00, h01, h01, h11)
+    for i in range(1, n_nodes - 1):
+        ax = x[i, 0] - x[i - 1, 0]
+        ay = x[i, 1] - x[i - 1, 1]
+        bx = x[i + 1, 0] - x[i, 0]
+        by = x[i + 1, 1] - x[i, 1]
+        da[:] = 0.0
+        db[:] = 0.0
+        _bending_hessian(ax, ay, bx, by, eps2, k_b, da, db)
+        m = moments[i]
+        if m != 0.0:
+            _moment_jacobian(ax, ay, bx, by, m, d_min, l_min, da, db)
+        _scatter_ab(jac, i, scale, da, db)
+
+
+@njit(cache=True)
+def _bending_hessian(ax, ay, bx, by, eps2, k_b, da, db):
+    """Add d(-dPhi_b/dx_r)/da and /db for r = i-1, i, i+1 into ``da, db``.
+
+    With ``f = c^2 / (p q)``, ``c = a x b``, ``u = dc/da = (b_y, -b_x)``,
+    ``w = dc/db = (-a_y, a_x)``, ``R = d2c/da db = [[0, 1], [-1, 0]]``::
+
+        H_aa = 2g [u u^T - (2c/p)(u a^T + a u^T) - (c^2/p) I + (4c^2/p^2) a a^T]
+        H_bb = 2g [w w^T - (2c/q)(w b^T + b w^T) - (c^2/q) I + (4c^2/q^2) b b^T]
+        H_ab = 2g [u w^T - (2c/q) u b^T + c R - (2c/p) a w^T + (2c^2/(pq)) a b^T]
+
+    with ``g = 1/(p q)``. The gradient is (f_a at -x_{i-1}, f_a - f_b at x_i, f_b at x_{i+1}).
+    """
+    c = ax * by - ay * bx
+    p = ax * ax + ay * ay + eps2
+    q = bx * bx + by * by + eps2
+    g2 = 2.0 * k_b / (p * q)
+    a = (ax, ay)
+    b = (bx, by)
+    u = (by, -bx)
+    w = (-ay, ax)
+    rot = ((0.0, 1.0), (-1.0, 0.0))
+    for m in range(2):
+        for n in range(2):
+            eye = 1.0 if m == n else 0.0
+            haa = g2 * (
+                u[m] * u[n]
+                - (2.0 * c / p) * (u[m] * a[n] + a[m] * u[n])
+                - (c * c / p) * eye
+                + (4.0 * c * c / (p * p)) * a[m] * a[n]
+            )
+            hbb = g2 * (
+                w[m] * w[n]
+                - (2.0 * c / q) * (w[m] * b[n] + b[m] * w[n])
+                - (c * c / q) * eye
+                + (4.0 * c * c / (q * q)) * b[m] * b[n]
+            )
+            hab = g2 * (
+                u[m] * w[n]
+                - (2.0 * c / q) * u[m] * b[n]
+                + c * rot[m][n]
+                - (2.0 * c / p) * a[m] * w[n]
+                + (2.0 * c * c / (p * q)) * a[m] * b[n]
+            )
+            hba = g2 * (
+                u[n] * w[m]
+                - (2.0 * c / q) * u[n] * b[m]
+                + c * rot[n][m]
+                - (2.0 * c / p) * a[n] * w[m]
+                + (2.0 * c * c / (p * q)) * a[n] * b[m]
+            )
+            # dPhi/dx_{i-1} = -f_a, dPhi/dx_i = f_a - f_b, dPhi/dx_{i+1} = f_b; G = -dPhi
+            da[0, m, n] += haa
+            db[0, m, n] += hab
+            da[1, m, n] += hba - haa
+            db[1, m, n] += hbb - hab
+            da[2, m, n] -= hba
+            db[2, m, n] -= hbb
+
+
+@njit(cache=True)
+def _moment_jacobian(ax, ay, bx, by, m, d_min, l_min, da, db):
+    """Add d(-f^M_r)/da and /db for r = i-1, i, i+1 into ``da, db``.
+
+    ``f- = -(m/2) nrm / l-`` with ``nrm = R' t``, ``t = d / s``, ``d = a + b``,
+    ``P = dt/dd`` (see ``_tangent``), ``dl-/da = t + P a``, ``dl-/db = P a``,
+    ``dl+/da = P b``, ``dl+/db = t + P b``; and ``f+`` likewise with ``l+``.
+    """
+    tx, ty, p00, p01, p11 = _tangent(ax + bx, ay + by, d_min)
+    lm, dlm = _lever(ax * tx + ay * ty, l_min)
+    lp, dlp = _lever(bx * tx + by * ty, l_min)
+    rm = 1.0 / lm
+    rp = 1.0 / lp
+    drm = -dlm / (lm * lm)  # d(1/reg(l))/dl
+    drp = -dlp / (lp * lp)
+    # nrm = (-ty, tx); d nrm / dd = R' P with R' = [[0, -1], [1, 0]]
+    nrm = (-ty, tx)
+    dn = ((-p01, -p11), (p00, p01))
+    pa = (p00 * ax + p01 * ay, p01 * ax + p11 * ay)
+    pb = (p00 * bx + p01 * by, p01 * bx + p11 * by)
+    t = (tx, ty)
+    half = 0.5 * m
+    for r in range(2):
+        for c in range(2):
+            # d f-/da, d f-/db, d f+/da, d f+/db (component r, variable c)
+            fm_a = -half * (rm * dn[r][c] + drm * nrm[r] * (t[c] + pa[c]))
+            fm_b = -half * (rm * dn[r][c] + drm * nrm[r] * pa[c])
+            fp_a = -half * (rp * dn[r][c] + drp * nrm[r] * pb[c])
+            fp_b = -half * (rp * dn[r][c] + drp * nrm[r] * (t[c] + pb[c]))
+            # G gets -f- at i-1, +(f- + f+) at i, -f+ at i+1
+            da[0, r, c] -= fm_a
+            db[0, r, c] -= fm_b
+            da[1, r, c] += fm_a + fp_a
+            db[1, r, c] += fm_b + fp_b
+            da[2, r, c] -= fp_a
+            db[2, r, c] -= fp_b
+
+
+@njit(cache=True)
+def add_friction(x, disp, mu_t, mu_n, l0, out):
+    """Add the friction term ``D_i(x) disp_i`` to ``out: (n_nodes, 2)``.
+
+    ``D_i = mu_n I - (mu_n - mu_t) t_i t_i^T``, ``t_i`` the chord tangent of node ``i``.
+    """
+    n_nodes = x.shape[0]
+    d_min = CHORD_MIN * l0
+    dmu = mu_n - mu_t
+    for i in range(n_nodes):
+        tx, ty, _, _, _, _, _ = _chord(x, i, n_nodes, d_min)
+        td = tx * disp[i, 0] + ty * disp[i, 1]
+        out[i, 0] += mu_n * disp[i, 0] - dmu * tx * td
+        out[i, 1] += mu_n * disp[i, 1] - dmu * ty * td
+
+
+@njit(cache=True)
+def add_friction_jacobian(x, disp, mu_t, mu_n, l0, jac):
+    """Add ``d(D(x) disp)/dx`` at fixed ``disp`` plus ``D`` itself (``d disp/dx = I``)."""
+    n_nodes = x.shape[0]
+    d_min = CHORD_MIN * l0
+    dmu = mu_n - mu_t
+    for i in range(n_nodes):
+        tx, ty, p00, p01, p11, lo, hi = _chord(x, i, n_nodes, d_min)
+        _add_block(jac, i, i, 1.0, mu_n - dmu * tx * tx, -dmu * tx * ty,
+                   -dmu * tx * ty, mu_n - dmu * ty * ty)
+        if dmu == 0.0:
+            continue
+        ux = disp[i, 0]
+        uy = disp[i, 1]
+        td = tx * ux + ty * uy
+        pux = p00 * ux + p01 * uy
+        puy = p01 * ux + p11 * uy
+        # d(D disp)/dd = -dmu [(t.disp) P + t (P disp)^T]
+        h00 = -dmu * (td * p00 + tx * pux)
+        h01 = -dmu * (td * p01 + tx * puy)
+        h10 = -dmu * (td * p01 + ty * pux)
+        h11 = -dmu * (td * p11 + ty * puy)
+        _add_block(jac, i, hi, 1.0, h00, h01, h10, h11)
+        _add_block(jac, i, lo, -1.0, h00, h01, h10, h11)

@@ -1,0 +1,29 @@
+"""Draw a worm state: body, head, centroid track and a scale bar."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from crawl_env.render.canvas import Canvas
+
+BODY = (60, 110, 170)
+HEAD = (200, 60, 50)
+TRACK = (120, 170, 90)
+
+
+def draw_worm(
+    x: np.ndarray, track: np.ndarray, length: float, width: int = 480, height: int = 320
+) -> np.ndarray:
+    """Render nodes ``x: (n_nodes, 2)`` and centroid ``track: (m, 2)`` as ``(H, W, 3) uint8``.
+
+    The view follows the centroid and spans two body lengths across.
+    """
+    canvas = Canvas(width, height, center=x.mean(axis=0), span=2.0 * length)
+    canvas.polyline(track, TRACK, width=2)
+    canvas.polyline(x, BODY, width=max(2.0, 0.04 * length * canvas.scale))
+    for node in x[1:]:
+        canvas.circle(node, 2.5, BODY)
+    canvas.circle(x[0], 5.0, HEAD)
+    canvas.circle(track[-1], 3.0, TRACK)
+    canvas.scale_bar(0.25 * length, f"{0.25 * length:g} L")
+    return canvas.array()
