@@ -8,11 +8,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from crawl_env.physics.checks import check_action, check_int, check_positive, check_real
+from crawl_env.physics.checks import check_action, check_positive, check_real
 from crawl_env.physics.friction import resolve_friction
 from crawl_env.physics.worm import WormParams, advance, straight_positions
 
 ACTION_MODES = ("moments", "wave")
+MAX_SPEED = 100.0  # observed centroid speed is clipped to this, body lengths per second
 
 
 def joint_angles(x: np.ndarray) -> np.ndarray:
@@ -76,15 +77,17 @@ class WormEnv(gym.Env):
     ``ValueError``.
 
     ## Observation Space
-    ``Box(-inf, inf, (2 n_segments + 2,), float32)`` (``+ 2`` in wave mode), egocentric:
+    ``Box(-high, high, (2 n_segments + 2,), float32)`` (``+ 2`` in wave mode), egocentric:
 
-    | Slice                  | Meaning                                                 | Unit    |
-    |------------------------|---------------------------------------------------------|---------|
-    | ``[0, n-1)``           | joint angles ``theta_i``, head to tail                  | rad     |
-    | ``[n-1, 2n-2)``        | joint angle rates over the last interval                | rad/s   |
-    | ``[2n-2, 2n)``         | heading (tail-to-head unit vector) ``cos, sin``         | -       |
-    | ``[2n, 2n+2)``         | centroid velocity in the heading frame (fwd, left)      | L/s     |
-    | ``[2n+2, 2n+4)``       | wave mode only: ``cos(phi), sin(phi)``                  | -       |
+    | Slice            | Meaning                                             | Unit  | Bound    |
+    |------------------|-----------------------------------------------------|-------|----------|
+    | ``[0, n-1)``     | joint angles ``theta_i``, head to tail              | rad   | pi       |
+    | ``[n-1, 2n-2)``  | joint angle rates over the last interval            | rad/s | pi / dt  |
+    | ``[2n-2, 2n)``   | heading (tail-to-head unit vector) ``cos, sin``     | -     | 1        |
+    | ``[2n, 2n+2)``   | centroid velocity in the heading frame (fwd, left)  | L/s   | 100 (*)  |
+    | ``[2n+2, 2n+4)`` | wave mode only: ``cos(phi), sin(phi)``              | -     | 1        |
+
+    (*) clipped. Rates use the angle change wrapped to ``[-pi, pi]``.
 
     (``n = n_segments``; the position of the worm is not observed: the task is the same
     everywhere.)
@@ -183,8 +186,12 @@ class WormEnv(gym.Env):
         n = self.params.n_segments
         n_act = n - 1 if action_mode == "moments" else 3
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
-        n_obs = 2 * n + 2 + (2 if action_mode == "wave" else 0)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        rate = math.pi / self.params.dt
+        high = [math.pi] * (n - 1) + [rate] * (n - 1) + [1.0, 1.0] + [MAX_SPEED] * 2
+        if action_mode == "wave":
+            high += [1.0, 1.0]
+        high = np.array(high, dtype=np.float32)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
 
         nodes = self.params.n_nodes
         self._x = np.zeros((1, nodes, 2))
@@ -230,7 +237,8 @@ class WormEnv(gym.Env):
         dt = self.params.dt
         self._velocity = (after - before) / dt
         angles = joint_angles(self._x[0])
-        rates = (angles - self._angles) / dt
+        turn = angles - self._angles
+        rates = (turn - 2.0 * math.pi * np.round(turn / (2.0 * math.pi))) / dt
         self._angles = angles
         self._track.append(after.copy())
         reward = float((after[0] - before[0]) / self.params.length)
@@ -261,7 +269,9 @@ class WormEnv(gym.Env):
     def _observation(self, rates: np.ndarray) -> np.ndarray:
         h = heading(self._x[0])
         v = self._velocity / self.params.length
-        v_body = (h[0] * v[0] + h[1] * v[1], -h[1] * v[0] + h[0] * v[1])
+        v_body = np.clip(
+            (h[0] * v[0] + h[1] * v[1], -h[1] * v[0] + h[0] * v[1]), -MAX_SPEED, MAX_SPEED
+        )
         parts = [self._angles, rates, h, v_body]
         if self.action_mode == "wave":
             parts.append((math.cos(self._phase), math.sin(self._phase)))

@@ -67,7 +67,7 @@ class WormParams:
     dt: float = 0.05  # control interval
     n_substeps: int = 2  # SDIRK2 steps per control interval
     newton_tol: float = 1e-10  # relative residual tolerance (see module docstring)
-    max_newton_iter: int = 12
+    max_newton_iter: int = 40
     max_halvings: int = 12
 
     def __post_init__(self):

@@ -19,10 +19,12 @@ Regularisation, which only acts on strongly folded shapes:
   ``|d| >= d_min = CHORD_MIN * l0`` and by ``(|d|^2 + d_min^2) / (2 d_min)`` below (C^1):
   a joint folded onto itself (``d -> 0``, joint angle near 180 degrees) gets a tangent that
   fades to zero instead of an undefined direction. Exact for joint angles below ~150 degrees.
-* The lever arms ``l-, l+`` of the moment forces are replaced below ``l_min = LEVER_MIN * l0``
-  by ``l_min / 2 + (l_min / 2) / (1 + 2 (l_min - l) / l_min)`` (C^1, never below
-  ``l_min / 2``), so a moment never exerts more than ``M / l_min``. Exact while
-  ``l-, l+ >= l_min`` (joint angles below ~150 degrees).
+* The moment forces ``f- = -M/(2 l-) nrm``, ``f+ = -M/(2 l+) nrm`` are scaled by
+  ``phi(l-) phi(l+)``, with ``phi = 1`` for ``|l| >= l_min = LEVER_MIN * l0`` and the
+  smoothstep ``u^2 (3 - 2u)``, ``u = |l| / l_min``, below: when a lever arm vanishes on a
+  strongly bent joint, both forces fade out together instead of dividing by zero. The same
+  factor on both keeps them torque-free (``|f-| l- = |f+| l+``) in every configuration.
+  Exact while ``|l-|, |l+| >= l_min`` (joint angles below ~150 degrees).
 * A segment's length enters the stretching energy as ``|d|`` above
   ``SEGMENT_MIN * l0`` and as the same C^1 blend as the chord below, so a segment crushed
   to a point by huge moments has a smooth energy. ``sin^2(theta) = (a x b)^2 / (|a|^2 |b|^2)``
@@ -47,12 +49,17 @@ _CB = np.array([0.0, -1.0, 1.0])
 
 
 @njit(cache=True, inline="always")
-def _lever(l, l_min):
-    """Regularised lever arm and its derivative: ``l`` above ``l_min``, C^1 below."""
-    if l >= l_min:
-        return l, 1.0
-    r = 1.0 / (1.0 + 2.0 * (l_min - l) / l_min)
-    return 0.5 * l_min * (1.0 + r), r * r
+def _lever(arm, l_min):
+    """``(psi, dpsi/dl, phi, dphi/dl)`` of a lever arm ``l``: ``phi`` the fade-out factor
+    and ``psi = phi / l`` (finite at ``l = 0``)."""
+    if abs(arm) >= l_min:
+        return 1.0 / arm, -1.0 / (arm * arm), 1.0, 0.0
+    u = abs(arm) / l_min
+    sign = 1.0 if arm >= 0.0 else -1.0
+    inv2 = 1.0 / (l_min * l_min)
+    return arm * (3.0 - 2.0 * u) * inv2, (3.0 - 4.0 * u) * inv2, u * u * (3.0 - 2.0 * u), (
+        sign * 6.0 * u * (1.0 - u) / l_min
+    )
 
 
 @njit(cache=True, inline="always")
@@ -156,11 +163,11 @@ def add_internal_forces(x, moments, l0, k_s, k_b, out):
         if m == 0.0:
             continue
         tx, ty, _, _, _ = _tangent(ax + bx, ay + by, d_min)
-        lm, _ = _lever(ax * tx + ay * ty, l_min)
-        lp, _ = _lever(bx * tx + by * ty, l_min)
-        # nrm = (-ty, tx); f- = -m/(2 lm) nrm, f+ = -m/(2 lp) nrm
-        cm = -0.5 * m / lm
-        cp = -0.5 * m / lp
+        psi_m, _, phi_m, _ = _lever(ax * tx + ay * ty, l_min)
+        psi_p, _, phi_p, _ = _lever(bx * tx + by * ty, l_min)
+        # nrm = (-ty, tx); f- = -m/(2 l-) phi- phi+ nrm, f+ = -m/(2 l+) phi- phi+ nrm
+        cm = -0.5 * m * psi_m * phi_p
+        cp = -0.5 * m * psi_p * phi_m
         out[i - 1, 0] -= cm * -ty
         out[i - 1, 1] -= cm * tx
         out[i + 1, 0] -= cp * -ty
@@ -310,31 +317,36 @@ def _bending_hessian(ax, ay, bx, by, eps2, k_b, da, db):
 def _moment_jacobian(ax, ay, bx, by, m, d_min, l_min, da, db):
     """Add d(-f^M_r)/da and /db for r = i-1, i, i+1 into ``da, db``.
 
-    ``f- = -(m/2) nrm / l-`` with ``nrm = R' t``, ``t = d / s``, ``d = a + b``,
+    ``f- = cm nrm``, ``cm = -(m/2) psi(l-) phi(l+)``, with ``nrm = R' t``, ``t = d / s``,
+    ``d = a + b``,
     ``P = dt/dd`` (see ``_tangent``), ``dl-/da = t + P a``, ``dl-/db = P a``,
-    ``dl+/da = P b``, ``dl+/db = t + P b``; and ``f+`` likewise with ``l+``.
+    ``dl+/da = P b``, ``dl+/db = t + P b``; and ``f+`` likewise with ``l-, l+`` swapped.
     """
     tx, ty, p00, p01, p11 = _tangent(ax + bx, ay + by, d_min)
-    lm, dlm = _lever(ax * tx + ay * ty, l_min)
-    lp, dlp = _lever(bx * tx + by * ty, l_min)
-    rm = 1.0 / lm
-    rp = 1.0 / lp
-    drm = -dlm / (lm * lm)  # d(1/reg(l))/dl
-    drp = -dlp / (lp * lp)
+    psi_m, dpsi_m, phi_m, dphi_m = _lever(ax * tx + ay * ty, l_min)
+    psi_p, dpsi_p, phi_p, dphi_p = _lever(bx * tx + by * ty, l_min)
+    half = 0.5 * m
+    cm = -half * psi_m * phi_p  # f- = cm nrm
+    cp = -half * psi_p * phi_m  # f+ = cp nrm
     # nrm = (-ty, tx); d nrm / dd = R' P with R' = [[0, -1], [1, 0]]
     nrm = (-ty, tx)
     dn = ((-p01, -p11), (p00, p01))
     pa = (p00 * ax + p01 * ay, p01 * ax + p11 * ay)
     pb = (p00 * bx + p01 * by, p01 * bx + p11 * by)
     t = (tx, ty)
-    half = 0.5 * m
-    for r in range(2):
-        for c in range(2):
-            # d f-/da, d f-/db, d f+/da, d f+/db (component r, variable c)
-            fm_a = -half * (rm * dn[r][c] + drm * nrm[r] * (t[c] + pa[c]))
-            fm_b = -half * (rm * dn[r][c] + drm * nrm[r] * pa[c])
-            fp_a = -half * (rp * dn[r][c] + drp * nrm[r] * pb[c])
-            fp_b = -half * (rp * dn[r][c] + drp * nrm[r] * (t[c] + pb[c]))
+    for c in range(2):
+        # gradients of l- and l+ with respect to a_c and b_c
+        lm_a, lm_b = t[c] + pa[c], pa[c]
+        lp_a, lp_b = pb[c], t[c] + pb[c]
+        cm_a = -half * (dpsi_m * phi_p * lm_a + psi_m * dphi_p * lp_a)
+        cm_b = -half * (dpsi_m * phi_p * lm_b + psi_m * dphi_p * lp_b)
+        cp_a = -half * (dpsi_p * phi_m * lp_a + psi_p * dphi_m * lm_a)
+        cp_b = -half * (dpsi_p * phi_m * lp_b + psi_p * dphi_m * lm_b)
+        for r in range(2):
+            fm_a = cm * dn[r][c] + nrm[r] * cm_a
+            fm_b = cm * dn[r][c] + nrm[r] * cm_b
+            fp_a = cp * dn[r][c] + nrm[r] * cp_a
+            fp_b = cp * dn[r][c] + nrm[r] * cp_b
             # G gets -f- at i-1, +(f- + f+) at i, -f+ at i+1
             da[0, r, c] -= fm_a
             db[0, r, c] -= fm_b

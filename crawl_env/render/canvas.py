@@ -30,7 +30,7 @@ class Canvas:
         p = (np.asarray(points, dtype=np.float64).reshape(-1, 2) - self.center) * self.scale
         px = p[:, 0] + self.width / 2.0
         py = self.height / 2.0 - p[:, 1]
-        return list(zip(px.tolist(), py.tolist()))
+        return list(zip(px.tolist(), py.tolist(), strict=True))
 
     def polyline(self, points: np.ndarray, color: Color, width: float = 2.0) -> None:
         if len(points) >= 2:

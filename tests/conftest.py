@@ -1,0 +1,61 @@
+"""Shared fixtures: the worm's converged reference solution is computed once per run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from crawl_env.physics.worm import WormParams, straight_positions
+from crawl_env.physics.worm_forces import CHORD_MIN, add_internal_forces
+
+PAPER_GAIT = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
+
+
+def gait_moments(params: WormParams, step: int, amplitude: float, omega: float, k: float):
+    """The paper's wave sampled at the middle of control interval ``step``: ``(n - 1,)``."""
+    t = (step + 0.5) * params.dt
+    return amplitude * np.sin(omega * t - k * params.arc_length[1:-1])
+
+
+def _velocity(params: WormParams, moments: np.ndarray):
+    """``v = D(x)^{-1} G(x)`` as a ``solve_ivp`` right-hand side (``moments`` per node)."""
+    n = params.n_nodes
+    lo = np.r_[0, np.arange(n - 2), n - 2]
+    hi = np.r_[1, np.arange(2, n), n - 1]
+    d_min = CHORD_MIN * params.rest_length
+
+    def rhs(_t, y):
+        x = y.reshape(n, 2)
+        g = np.zeros_like(x)
+        add_internal_forces(
+            x, moments, params.rest_length, params.stretch_stiffness, params.bend_stiffness, g
+        )
+        d = x[hi] - x[lo]
+        norm = np.linalg.norm(d, axis=1)
+        assert norm.min() >= d_min  # the reference never enters the regularised regime
+        t = d / norm[:, None]
+        dmat = params.mu_n * np.eye(2) - (params.mu_n - params.mu_t) * t[:, :, None] * t[:, None]
+        return np.linalg.solve(dmat, g[:, :, None])[:, :, 0].ravel()
+
+    return rhs
+
+
+def reference_trajectory(params: WormParams, seconds: float, **gait) -> np.ndarray:
+    """Converged Radau solution (rtol 1e-9) of the same ODE with the same held moments."""
+    x = straight_positions(params).ravel()
+    for step in range(int(round(seconds / params.dt))):
+        moments = np.zeros(params.n_nodes)
+        moments[1:-1] = gait_moments(params, step, **gait)
+        sol = solve_ivp(
+            _velocity(params, moments), (0.0, params.dt), x, method="Radau",
+            rtol=1e-9, atol=1e-12,
+        )
+        x = sol.y[:, -1]
+    return x.reshape(params.n_nodes, 2)
+
+
+@pytest.fixture(scope="session")
+def paper_reference():
+    """Final state of the paper's gait after 6 s at default settings, by ``solve_ivp``."""
+    return reference_trajectory(WormParams(), 6.0, **PAPER_GAIT)

@@ -1,0 +1,190 @@
+"""Worm-v0 and WormWave-v0 through the Gymnasium API."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import crawl_env
+from crawl_env.envs.worm import WormEnv, joint_angles
+from crawl_env.physics.worm import SolverError
+
+WORM_IDS = [i for i in crawl_env.ENV_IDS if "Worm" in i]
+
+
+@pytest.mark.parametrize("env_id", crawl_env.ENV_IDS)
+def test_env_checkers_pass_without_warnings(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make(env_id)
+        gym_check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env.unwrapped, warn=True)
+        env.close()
+
+
+def test_registration_is_idempotent():
+    before = {i: gym.spec(i) for i in crawl_env.ENV_IDS}
+    crawl_env.register_envs()
+    assert all(gym.spec(i) is before[i] for i in crawl_env.ENV_IDS)
+    assert gym.spec("crawl_env/Worm-v0").max_episode_steps == 1000
+
+
+@pytest.mark.parametrize("env_id", WORM_IDS)
+def test_same_seed_gives_identical_trajectories(env_id):
+    def rollout():
+        env = gym.make(env_id, reset_noise_scale=0.004)
+        env.action_space.seed(3)
+        obs, _ = env.reset(seed=7)
+        out = [obs]
+        for _ in range(20):
+            obs, reward, *_ = env.step(env.action_space.sample())
+            out.append(np.append(obs, reward))
+        return np.concatenate(out)
+
+    assert np.array_equal(rollout(), rollout())
+
+
+@pytest.mark.parametrize("env_id", WORM_IDS)
+def test_return_is_zero_under_isotropic_friction_for_random_policies(env_id):
+    env = gym.make(env_id, friction="isotropic", reset_noise_scale=0.005)
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    start = env.unwrapped.centroid.copy()
+    total = 0.0
+    for _ in range(1000):
+        _, reward, *_ = env.step(env.action_space.sample())
+        total += reward
+    assert abs(total) < 1e-12
+    assert np.abs(env.unwrapped.centroid - start).max() < 1e-12
+
+
+def test_reset_is_straight_head_along_x_with_centroid_at_origin():
+    env = WormEnv(reset_noise_scale=0.0)
+    obs, info = env.reset(seed=0)
+    x = env.positions
+    assert np.allclose(x[:, 1], 0.0) and np.all(np.diff(x[:, 0]) < 0)  # node 0 leads
+    assert np.allclose(info["centroid"], 0.0) and np.allclose(obs, [0] * 38 + [1, 0, 0, 0])
+
+
+def test_info_carries_the_reward_terms():
+    env = WormEnv()
+    env.reset(seed=0)
+    _, reward, terminated, truncated, info = env.step(np.ones(19))
+    assert not terminated and not truncated
+    assert info["reward_forward"] == reward
+    assert info["centroid"].shape == (2,) and info["contact_centroid"].shape == (2,)
+    assert np.array_equal(info["centroid"], info["contact_centroid"])
+    assert {"x_velocity", "x_position"} <= info.keys()
+
+
+def test_positions_is_a_copy():
+    env = WormEnv()
+    env.reset(seed=0)
+    env.positions[:] = 99.0
+    assert np.abs(env.positions).max() < 1.0
+
+
+def test_observation_holds_joint_angles_and_heading():
+    env = WormEnv()
+    env.reset(seed=1)
+    obs, *_ = env.step(np.full(19, 0.5))
+    assert np.allclose(obs[:19], joint_angles(env.positions), atol=1e-6)
+    assert np.hypot(obs[38], obs[39]) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_out_of_range_actions_are_clipped():
+    a, b = WormEnv(), WormEnv()
+    a.reset(seed=0)
+    b.reset(seed=0)
+    a.step(np.full(19, 5.0))
+    b.step(np.full(19, 1.0))
+    assert np.array_equal(a.positions, b.positions)
+
+
+def test_wave_mode_phase_is_continuous_when_the_frequency_changes():
+    env = WormEnv(action_mode="wave")
+    env.reset(seed=0)
+    env.step(np.array([1.0, 0.0, 0.2]))
+    phase = env._phase
+    obs, *_ = env.step(np.array([1.0, -1.0, 0.2]))  # zero frequency: the phase holds
+    assert env._phase == pytest.approx(phase)
+    assert obs[-2:] == pytest.approx([np.cos(phase), np.sin(phase)], abs=1e-6)
+
+
+def test_render_returns_an_rgb_array():
+    env = gym.make("crawl_env/Worm-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    img = env.render()
+    assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 3
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"n_segments": 1}, "n_segments"),
+        ({"n_segments": 2.5}, "n_segments"),
+        ({"stretch_stiffness": 0.0}, "stretch_stiffness"),
+        ({"bend_stiffness": -1.0}, "bend_stiffness"),
+        ({"mu_t": 0.0}, "mu_t"),
+        ({"mu_n": float("nan")}, "mu_n"),
+        ({"dt": 0.0}, "dt"),
+        ({"friction": "ice"}, "friction"),
+        ({"max_moment": 0.0}, "max_moment"),
+        ({"action_mode": "torques"}, "action_mode"),
+        ({"reset_noise_scale": -1.0}, "reset_noise_scale"),
+        ({"n_substeps": 0}, "n_substeps"),
+        ({"render_mode": "human"}, "render_mode"),
+    ],
+)
+def test_bad_parameters_raise_value_error_naming_them(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        WormEnv(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "action", [np.full(19, np.nan), np.full(19, np.inf), np.zeros(18), np.zeros((19, 1))]
+)
+def test_bad_actions_raise_value_error(action):
+    env = WormEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(action)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {},
+        {"n_segments": 2},
+        pytest.param(
+            {"n_segments": 30, "friction": "agar"},
+            marks=pytest.mark.xfail(
+                raises=SolverError,
+                strict=True,
+                reason="known limit: bang-bang moments crumple a 30-segment worm into a "
+                "folded state where Newton fails even at dt/8192 (raises, never garbage)",
+            ),
+        ),
+        {"stretch_stiffness": 1e5, "bend_stiffness": 10.0, "dt": 0.2},
+        {"bend_stiffness": 0.2, "friction": "water"},
+        {"action_mode": "wave", "max_moment": 3.0},
+    ],
+)
+def test_thousands_of_random_and_extreme_actions_keep_the_state_finite(kwargs):
+    env = WormEnv(**kwargs)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    n = env.action_space.shape[0]
+    for k in range(1500):
+        kind = (k // 100) % 3
+        a = rng.uniform(-1, 1, n) if kind == 0 else np.sign(rng.uniform(-1, 1, n)) * 10 ** kind
+        obs, reward, *_ = env.step(a)
+        assert np.isfinite(obs).all() and np.isfinite(reward)
+    assert np.isfinite(env.positions).all()

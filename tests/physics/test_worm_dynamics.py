@@ -1,0 +1,171 @@
+"""The worm's motion: the theorem, convergence to solve_ivp, the paper's Example 2, RFT."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from crawl_env.physics.worm import WormParams, step, straight_positions
+from crawl_env.physics.worm_forces import add_friction
+from tests.conftest import PAPER_GAIT, gait_moments
+
+
+def run_gait(params: WormParams, seconds: float, **gait) -> np.ndarray:
+    x = straight_positions(params)[None]
+    for k in range(int(round(seconds / params.dt))):
+        x, _ = step(params, x, gait_moments(params, k, **gait)[None])
+    return x[0]
+
+
+def displacement(params: WormParams, seconds: float = 6.0, **gait) -> float:
+    x = run_gait(params, seconds, **gait)
+    return float(x[:, 0].mean()) / params.length
+
+
+# -- the theorem --------------------------------------------------------------------
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    n_segments=st.integers(2, 30),
+    stretch=st.floats(100.0, 1e4),
+    bend=st.floats(0.5, 10.0),
+    bang_bang=st.booleans(),
+    noise=st.floats(0.0, 0.1),
+    seed=st.integers(0, 2**31),
+)
+def test_centroid_is_still_under_isotropic_friction_for_any_actions(
+    n_segments, stretch, bend, bang_bang, noise, seed
+):
+    params = WormParams(
+        n_segments=n_segments, stretch_stiffness=stretch, bend_stiffness=bend, mu_t=0.7, mu_n=0.7
+    )
+    rng = np.random.default_rng(seed)
+    x = straight_positions(params)[None]
+    x = x + noise * params.rest_length * rng.standard_normal(x.shape)
+    start = x.mean(axis=1)
+    for _ in range(200):
+        m = rng.uniform(-1, 1, (1, n_segments - 1))
+        x, _ = step(params, x, np.sign(m) if bang_bang else m)
+    assert np.isfinite(x).all()
+    assert np.abs(x.mean(axis=1) - start).max() < 1e-10
+
+
+def test_centroid_drift_is_below_1e12_after_thousands_of_steps_at_defaults():
+    params = WormParams(mu_t=1.0, mu_n=1.0)
+    rng = np.random.default_rng(0)
+    x = straight_positions(params)[None]
+    for k in range(3000):
+        m = rng.uniform(-1, 1, (1, params.n_segments - 1))
+        x, _ = step(params, x, np.sign(m) if (k // 100) % 2 else m)
+    assert np.abs(x.mean(axis=1)).max() < 1e-12
+
+
+# -- accuracy -------------------------------------------------------------------------
+
+
+def test_paper_gait_matches_converged_solve_ivp_within_2_percent(paper_reference):
+    ours = displacement(WormParams(), **PAPER_GAIT)
+    ref = paper_reference[:, 0].mean()
+    assert ref > 2.0  # about 0.44 body lengths per second over 6 s
+    assert abs(ours - ref) / ref < 0.02
+
+
+@pytest.mark.slow
+def test_time_stepping_converges_at_second_order(paper_reference):
+    ref = paper_reference
+    errors = [
+        np.abs(run_gait(WormParams(n_substeps=n), 6.0, **PAPER_GAIT) - ref).max()
+        for n in (1, 2, 4)
+    ]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all((orders > 1.7) & (orders < 2.4)), (errors, orders)
+
+
+# -- the paper's Example 2 ---------------------------------------------------------------
+
+
+def test_paper_gait_moves_head_first_against_the_wave():
+    x = run_gait(WormParams(), 3.0, **PAPER_GAIT)
+    assert x[:, 0].mean() > 0.5  # the wave travels head to tail (towards -x)
+
+
+def test_reversing_the_wave_reverses_the_motion():
+    params = WormParams()
+    forward = displacement(params, 3.0, **PAPER_GAIT)
+    backward = displacement(params, 3.0, **{**PAPER_GAIT, "k": -PAPER_GAIT["k"]})
+    assert backward < 0 < forward
+    assert backward == pytest.approx(-forward, rel=0.05)
+
+
+def test_displacement_grows_with_frequency_and_wave_number_then_saturates():
+    """The paper's Figure (Example 2): more displacement for larger omega and k, with
+    diminishing returns (past the optimum it falls again: aliasing at omega -> pi/dt)."""
+    params = WormParams()
+
+    def d(omega, k):
+        return displacement(params, 3.0, amplitude=1.0, omega=omega, k=k)
+
+    by_omega = [d(w * math.pi, 2 * math.pi) for w in (0.5, 1, 2, 4, 8)]
+    by_k = [d(2 * math.pi, k * math.pi) for k in (0.5, 1, 2)]
+    for series in (by_omega, by_k):
+        gains = np.diff(series)
+        assert np.all(gains > 0), series
+        assert gains[-1] < 0.6 * gains.max(), series
+
+
+def test_isotropic_friction_gives_zero_displacement_for_the_paper_gait():
+    assert abs(displacement(WormParams(mu_t=1.0, mu_n=1.0), 3.0, **PAPER_GAIT)) < 1e-12
+
+
+# -- resistive force theory -------------------------------------------------------------------
+
+
+def net_force_and_torque(x, v, mu_t, mu_n):
+    """Net friction force and torque about the centroid on nodes ``x`` moving at ``v``."""
+    f = np.zeros_like(x)
+    add_friction(x, v, mu_t, mu_n, x[1, 0] - x[0, 0], f)
+    r = x - x.mean(axis=0)
+    return np.array([*f.sum(axis=0), (r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]).sum()])
+
+
+def free_swimming_speed(anisotropy: float, amp_k: float, n_waves: int = 6, n_nodes: int = 1200):
+    """Mean speed / wave speed of a prescribed wave ``y = A sin(kX - wt)`` on a body of
+    ``n_waves`` wavelengths, with the worm's friction law (chord tangents, equal weight per
+    node) and no net force or torque: unknown rigid velocity ``(U, V, Omega)`` per instant."""
+    k, omega = 2 * math.pi, 2 * math.pi
+    amp = amp_k / k
+    s = np.linspace(0.0, n_waves, n_nodes)
+    mu_t, mu_n = 1.0 / anisotropy, 1.0
+    speeds = []
+    for t in np.linspace(0.0, 1.0, 16, endpoint=False):
+        x = np.stack([s, amp * np.sin(k * s - omega * t)], axis=1)
+        shape_v = np.stack([np.zeros_like(s), -amp * omega * np.cos(k * s - omega * t)], axis=1)
+        centre = x.mean(axis=0)
+        rigid = [
+            np.tile([1.0, 0.0], (n_nodes, 1)),
+            np.tile([0.0, 1.0], (n_nodes, 1)),
+            np.stack([-(x[:, 1] - centre[1]), x[:, 0] - centre[0]], axis=1),
+        ]
+
+        a = np.stack([net_force_and_torque(x, r, mu_t, mu_n) for r in rigid], axis=1)
+        u = np.linalg.solve(a, -net_force_and_torque(x, shape_v, mu_t, mu_n))
+        speeds.append(u[0])
+    return float(np.mean(speeds))  # wave speed c = omega / k = 1
+
+
+@pytest.mark.parametrize("anisotropy", [1.5, 10.0, 40.0])
+def test_prescribed_small_wave_matches_resistive_force_theory_within_2_percent(anisotropy):
+    amp_k = 0.1
+    alpha = (1.0 + amp_k**2) ** -0.5
+    beta = (anisotropy - 1.0) * (1.0 - alpha)
+    expected = -beta / (1.0 + beta)  # against the wave, which travels to +x
+    assert free_swimming_speed(anisotropy, amp_k) == pytest.approx(expected, rel=0.02)
+
+
+def test_prescribed_wave_does_not_move_under_isotropic_friction():
+    assert abs(free_swimming_speed(1.0, 0.5)) < 1e-14

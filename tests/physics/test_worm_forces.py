@@ -1,0 +1,135 @@
+"""The worm's forces and Jacobians against finite differences and the paper's statics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from crawl_env.physics.banded import lu_factor_banded, lu_solve_banded
+from crawl_env.physics.worm import BAND, WormParams, straight_positions
+from crawl_env.physics.worm_forces import (
+    add_friction,
+    add_friction_jacobian,
+    add_internal_forces,
+    add_internal_jacobian,
+    elastic_energy,
+)
+
+P = WormParams(n_segments=8)
+L0, KS, KB = P.rest_length, P.stretch_stiffness, P.bend_stiffness
+
+
+def bent_worm(seed: int, noise: float = 0.2) -> np.ndarray:
+    """A straight worm with node noise of ``noise`` rest lengths (0.9 folds some joints)."""
+    rng = np.random.default_rng(seed)
+    return straight_positions(P) + noise * L0 * rng.standard_normal((P.n_nodes, 2))
+
+
+def moments(seed: int) -> np.ndarray:
+    m = np.zeros(P.n_nodes)
+    m[1:-1] = np.random.default_rng(seed).uniform(-1, 1, P.n_nodes - 2)
+    return m
+
+
+def forces(x, m):
+    out = np.zeros_like(x)
+    add_internal_forces(x, m, L0, KS, KB, out)
+    return out
+
+
+def numerical_jacobian(f, x, h=1e-7):
+    cols = []
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = h
+        e = e.reshape(x.shape)
+        cols.append(((f(x + e) - f(x - e)) / (2 * h)).ravel())
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("noise", [0.2, 0.9])
+def test_elastic_force_is_minus_the_energy_gradient(noise):
+    x = bent_worm(1, noise)
+    numeric = -numerical_jacobian(lambda y: np.array([elastic_energy(y, L0, KS, KB)]), x)
+    assert np.allclose(forces(x, np.zeros(P.n_nodes)).ravel(), numeric.ravel(), atol=1e-5)
+
+
+@pytest.mark.parametrize("noise", [0.2, 0.9, 2.0])
+def test_internal_jacobian_matches_finite_differences(noise):
+    x, m = bent_worm(2, noise), moments(3)
+    jac = np.zeros((2 * P.n_nodes, 2 * P.n_nodes))
+    add_internal_jacobian(x, m, L0, KS, KB, 1.0, jac, np.zeros((3, 2, 2)), np.zeros((3, 2, 2)))
+    numeric = numerical_jacobian(lambda y: forces(y, m), x)
+    assert np.abs(jac - numeric).max() <= 1e-6 * np.abs(numeric).max()
+
+
+@pytest.mark.parametrize("noise", [0.2, 2.0])
+def test_friction_jacobian_matches_finite_differences(noise):
+    x = bent_worm(4, noise)
+    disp = 0.1 * L0 * np.random.default_rng(5).standard_normal(x.shape)
+
+    def friction(y):
+        out = np.zeros_like(y)
+        add_friction(y, disp + (y - x), 0.1, 1.0, L0, out)
+        return out
+
+    jac = np.zeros((2 * P.n_nodes, 2 * P.n_nodes))
+    add_friction_jacobian(x, disp, 0.1, 1.0, L0, jac)
+    assert np.abs(jac - numerical_jacobian(friction, x)).max() < 1e-6
+
+
+@pytest.mark.parametrize("noise", [0.2, 0.9, 2.0])
+def test_internal_forces_have_zero_net_force_and_torque(noise):
+    x, m = bent_worm(6, noise), moments(7)
+    f = forces(x, m)
+    scale = np.abs(f).max()
+    assert np.abs(f.sum(axis=0)).max() < 1e-13 * scale
+    torque = (x[:, 0] * f[:, 1] - x[:, 1] * f[:, 0]).sum()
+    assert abs(torque) < 1e-13 * scale
+
+
+def test_jacobian_columns_sum_to_zero():
+    """Why the centroid is exact inside every Newton iteration (see MODEL: e:v0)."""
+    x, m = bent_worm(8, 0.9), moments(9)
+    jac = np.zeros((2 * P.n_nodes, 2 * P.n_nodes))
+    add_internal_jacobian(x, m, L0, KS, KB, 1.0, jac, np.zeros((3, 2, 2)), np.zeros((3, 2, 2)))
+    assert np.abs(jac[0::2].sum(axis=0)).max() < 1e-12 * np.abs(jac).max()
+    assert np.abs(jac[1::2].sum(axis=0)).max() < 1e-12 * np.abs(jac).max()
+
+
+def test_moment_is_three_forces_normal_to_the_chord_with_moment_m():
+    """One moment at node 2 of a bent worm: f- and f+ are normal to x3 - x1, with lever
+    arms l-, l+ along it, and each carries half the moment: |f-| l- = |f+| l+ = M / 2."""
+    x = bent_worm(10, 0.3)
+    m = np.zeros(P.n_nodes)
+    m[2] = 0.7
+    f = forces(x, m) - forces(x, np.zeros(P.n_nodes))  # -f^M
+    chord = x[3] - x[1]
+    t = chord / np.linalg.norm(chord)
+    assert np.allclose(np.delete(f, [1, 2, 3], axis=0), 0.0)
+    assert abs(f[1] @ t) < 1e-12 and abs(f[3] @ t) < 1e-12
+    lever_minus, lever_plus = (x[2] - x[1]) @ t, (x[3] - x[2]) @ t
+    assert np.linalg.norm(f[1]) * lever_minus == pytest.approx(0.35)
+    assert np.linalg.norm(f[3]) * lever_plus == pytest.approx(0.35)
+    # the paper's sign: f- = -M/(2 l-) nrm enters the balance as -f^M
+    nrm = np.array([-t[1], t[0]])
+    assert f[1] @ nrm == pytest.approx(0.35 / lever_minus)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_banded_lu_solves_like_numpy_even_when_pivoting_is_needed(seed):
+    rng = np.random.default_rng(seed)
+    n = 30
+    a = rng.standard_normal((n, n))
+    a[np.abs(np.subtract.outer(np.arange(n), np.arange(n))) > BAND] = 0.0
+    a[np.arange(n), np.arange(n)] *= 1e-3  # small diagonal: elimination must pivot
+    b = rng.standard_normal(n)
+    lu, piv, x = a.copy(), np.zeros(n, dtype=np.int64), b.copy()
+    assert lu_factor_banded(lu, piv, BAND, BAND)
+    lu_solve_banded(lu, piv, x, BAND, BAND)
+    assert np.allclose(x, np.linalg.solve(a, b), rtol=1e-9, atol=1e-9)
+
+
+def test_banded_lu_reports_a_singular_matrix():
+    a = np.zeros((6, 6))
+    assert not lu_factor_banded(a, np.zeros(6, dtype=np.int64), BAND, BAND)
