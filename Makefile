@@ -1,0 +1,23 @@
+# Two commands for a fresh machine:  make demo  (the main job)  and  make test.
+# Each creates .venv, installs the CPU torch wheel first, then the package with its extras.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+TORCH ?= torch==2.13.0
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet $(TORCH)
+	$(PY) -m pip install --quiet -e ".[train,dev]"
+	touch $@
+
+.PHONY: demo test bench
+demo: $(VENV)/.installed
+	$(PY) -m agents.demo --out out/demo
+
+test: $(VENV)/.installed
+	$(PY) -m pytest -q
+
+bench: $(VENV)/.installed
+	$(PY) -m pip install --quiet "gymnasium[mujoco]>=1.4,<2"
+	$(PY) benchmarks/throughput.py
