@@ -68,7 +68,7 @@ class WormParams:
     n_substeps: int = 2  # SDIRK2 steps per control interval
     newton_tol: float = 1e-10  # relative residual tolerance (see module docstring)
     max_newton_iter: int = 40
-    max_halvings: int = 12
+    max_halvings: int = 20
 
     def __post_init__(self):
         check_int("n_segments", self.n_segments, 2)

@@ -12,7 +12,6 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import crawl_env
 from crawl_env.envs.worm import WormEnv, joint_angles
-from crawl_env.physics.worm import SolverError
 
 WORM_IDS = [i for i in crawl_env.ENV_IDS if "Worm" in i]
 
@@ -163,15 +162,8 @@ def test_bad_actions_raise_value_error(action):
     [
         {},
         {"n_segments": 2},
-        pytest.param(
-            {"n_segments": 30, "friction": "agar"},
-            marks=pytest.mark.xfail(
-                raises=SolverError,
-                strict=True,
-                reason="known limit: bang-bang moments crumple a 30-segment worm into a "
-                "folded state where Newton fails even at dt/8192 (raises, never garbage)",
-            ),
-        ),
+        {"n_segments": 40, "friction": "agar"},
+        {"n_segments": 50, "bend_stiffness": 0.1},
         {"stretch_stiffness": 1e5, "bend_stiffness": 10.0, "dt": 0.2},
         {"bend_stiffness": 0.2, "friction": "water"},
         {"action_mode": "wave", "max_moment": 3.0},

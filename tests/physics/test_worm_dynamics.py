@@ -32,8 +32,8 @@ def displacement(params: WormParams, seconds: float = 6.0, **gait) -> float:
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     n_segments=st.integers(2, 30),
-    stretch=st.floats(100.0, 1e4),
-    bend=st.floats(0.5, 10.0),
+    stretch=st.floats(10.0, 1e4),
+    bend=st.floats(0.1, 10.0),
     bang_bang=st.booleans(),
     noise=st.floats(0.0, 0.1),
     seed=st.integers(0, 2**31),
