@@ -11,27 +11,10 @@ from gymnasium import spaces
 from crawl_env.physics.checks import check_action, check_positive, check_real
 from crawl_env.physics.friction import resolve_friction
 from crawl_env.physics.worm import WormParams, advance, straight_positions
+from crawl_env.physics.worm_features import observe
 
 ACTION_MODES = ("moments", "wave")
 MAX_SPEED = 100.0  # observed centroid speed is clipped to this, body lengths per second
-
-
-def joint_angles(x: np.ndarray) -> np.ndarray:
-    """Signed turning angles at the interior nodes, ``x: (..., n_nodes, 2) -> (..., n - 1)``.
-
-    Positive when the body turns counter-clockwise going from head to tail.
-    """
-    seg = x[..., 1:, :] - x[..., :-1, :]
-    a, b = seg[..., :-1, :], seg[..., 1:, :]
-    cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    dot = (a * b).sum(axis=-1)
-    return np.arctan2(cross, dot)
-
-
-def heading(x: np.ndarray) -> np.ndarray:
-    """Unit vector from the tail node to the head node, ``(..., 2)``."""
-    d = x[..., 0, :] - x[..., -1, :]
-    return d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-12)
 
 
 class WormEnv(gym.Env):
@@ -97,7 +80,8 @@ class WormEnv(gym.Env):
     in body lengths, so the return is the net displacement. ``info`` holds
     ``reward_forward`` (the same), ``x_position``, ``x_velocity`` (L/s), ``centroid`` and
     ``contact_centroid`` ``(2,)`` (equal here: every node has the same friction weight),
-    ``newton_iterations`` and ``substep_halvings`` of the solver. There is no cost term.
+    ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of the solver.
+    There is no cost term.
 
     ## Starting State
     Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
@@ -191,6 +175,7 @@ class WormEnv(gym.Env):
         if action_mode == "wave":
             high += [1.0, 1.0]
         high = np.array(high, dtype=np.float32)
+        n_obs = high.size
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
 
         nodes = self.params.n_nodes
@@ -198,10 +183,13 @@ class WormEnv(gym.Env):
         self._x_new = np.zeros((1, nodes, 2))
         self._moments = np.zeros((1, nodes))  # per node, ends stay zero
         self._stats = np.zeros((1, 3), dtype=np.int64)
-        self._angles = np.zeros(n - 1)
-        self._velocity = np.zeros(2)
+        self._angles = np.zeros((1, n - 1))
+        self._centroid = np.zeros((1, 2))
+        self._obs = np.zeros((1, n_obs), dtype=np.float32)
+        self._reward = np.zeros(1)
+        self._arc_interior = self.params.arc_length[1:-1]
         self._phase = 0.0
-        self._track: list[np.ndarray] = []
+        self._track: list[np.ndarray] = []  # centroid history, kept when rendering
 
     # -- state accessors -------------------------------------------------------------
     @property
@@ -211,7 +199,8 @@ class WormEnv(gym.Env):
 
     @property
     def centroid(self) -> np.ndarray:
-        return self._x[0].mean(axis=0)
+        """A copy of the centroid, ``(2,)``."""
+        return self._centroid[0].copy()
 
     # -- gymnasium API ---------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -221,28 +210,43 @@ class WormEnv(gym.Env):
         if s > 0:
             x = x + self.np_random.uniform(-s, s, size=x.shape)
         self._x[0] = x
-        self._angles = joint_angles(x)
-        self._velocity[:] = 0.0
+        self._centroid[0] = x.mean(axis=0)
         self._phase = 0.0
-        self._track = [self.centroid.copy()]
-        return self._observation(np.zeros_like(self._angles)), self._info(0)
+        observe(
+            self._x,
+            self._angles,
+            self._centroid,
+            self.params.dt,
+            self.params.length,
+            MAX_SPEED,
+            self._obs,
+            self._reward,
+        )
+        n = self.params.n_segments
+        self._obs[0, n - 1 : 2 * n - 2] = 0.0  # no rates and no velocity at rest
+        self._obs[0, 2 * n : 2 * n + 2] = 0.0
+        self._reward[0] = 0.0
+        self._track = [self.centroid] if self.render_mode else []
+        return self._observation(), self._info()
 
     def step(self, action):
         a = check_action(action, self.action_space.shape)
         self._set_moments(a)
         advance(self.params, self._x, self._moments, self._x_new, self._stats)
-        before = self.centroid
         self._x, self._x_new = self._x_new, self._x
-        after = self.centroid
-        dt = self.params.dt
-        self._velocity = (after - before) / dt
-        angles = joint_angles(self._x[0])
-        turn = angles - self._angles
-        rates = (turn - 2.0 * math.pi * np.round(turn / (2.0 * math.pi))) / dt
-        self._angles = angles
-        self._track.append(after.copy())
-        reward = float((after[0] - before[0]) / self.params.length)
-        return self._observation(rates), reward, False, False, self._info(reward)
+        observe(
+            self._x,
+            self._angles,
+            self._centroid,
+            self.params.dt,
+            self.params.length,
+            MAX_SPEED,
+            self._obs,
+            self._reward,
+        )
+        if self.render_mode:
+            self._track.append(self.centroid)
+        return self._observation(), float(self._reward[0]), False, False, self._info()
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -261,30 +265,26 @@ class WormEnv(gym.Env):
         omega = self.omega_max * 0.5 * (a[1] + 1.0)
         k = self.k_max * a[2]
         dt = self.params.dt
-        s = self.params.arc_length[1:-1]
         phase_mid = self._phase + 0.5 * omega * dt
-        self._moments[0, 1:-1] = amplitude * np.sin(phase_mid - k * s)
+        self._moments[0, 1:-1] = amplitude * np.sin(phase_mid - k * self._arc_interior)
         self._phase = (self._phase + omega * dt) % (2.0 * math.pi)
 
-    def _observation(self, rates: np.ndarray) -> np.ndarray:
-        h = heading(self._x[0])
-        v = self._velocity / self.params.length
-        v_body = np.clip(
-            (h[0] * v[0] + h[1] * v[1], -h[1] * v[0] + h[0] * v[1]), -MAX_SPEED, MAX_SPEED
-        )
-        parts = [self._angles, rates, h, v_body]
+    def _observation(self) -> np.ndarray:
         if self.action_mode == "wave":
-            parts.append((math.cos(self._phase), math.sin(self._phase)))
-        return np.concatenate(parts).astype(np.float32)
+            self._obs[0, -2] = math.cos(self._phase)
+            self._obs[0, -1] = math.sin(self._phase)
+        return self._obs[0].copy()
 
-    def _info(self, reward: float) -> dict:
-        c = self.centroid
+    def _info(self) -> dict:
+        c = self._centroid[0]
+        n = self.params.n_segments
         return {
-            "reward_forward": reward,
+            "reward_forward": float(self._reward[0]),
             "x_position": float(c[0]),
-            "x_velocity": float(self._velocity[0] / self.params.length),
+            "x_velocity": float(self._reward[0] / self.params.dt),
             "centroid": c.copy(),
             "contact_centroid": c.copy(),
+            "heading": self._obs[0, 2 * n - 2 : 2 * n].astype(np.float64),
             "newton_iterations": int(self._stats[0, 0]),
             "substep_halvings": int(self._stats[0, 1]),
         }

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import crawl_env
-from crawl_env.envs.worm import WormEnv, joint_angles
+from crawl_env.envs.worm import WormEnv
 
 WORM_IDS = [i for i in crawl_env.ENV_IDS if "Worm" in i]
 
@@ -92,7 +92,12 @@ def test_observation_holds_joint_angles_and_heading():
     env = WormEnv()
     env.reset(seed=1)
     obs, *_ = env.step(np.full(19, 0.5))
-    assert np.allclose(obs[:19], joint_angles(env.positions), atol=1e-6)
+    seg = np.diff(env.positions, axis=0)
+    turn = np.arctan2(
+        np.cross(np.c_[seg[:-1], 0 * seg[:-1, :1]], np.c_[seg[1:], 0 * seg[1:, :1]])[:, 2],
+        (seg[:-1] * seg[1:]).sum(axis=1),
+    )
+    assert np.allclose(obs[:19], turn, atol=1e-6)
     assert np.hypot(obs[38], obs[39]) == pytest.approx(1.0, abs=1e-6)
 
 
@@ -176,7 +181,7 @@ def test_thousands_of_random_and_extreme_actions_keep_the_state_finite(kwargs):
     n = env.action_space.shape[0]
     for k in range(1500):
         kind = (k // 100) % 3
-        a = rng.uniform(-1, 1, n) if kind == 0 else np.sign(rng.uniform(-1, 1, n)) * 10 ** kind
+        a = rng.uniform(-1, 1, n) if kind == 0 else np.sign(rng.uniform(-1, 1, n)) * 10**kind
         obs, reward, *_ = env.step(a)
         assert np.isfinite(obs).all() and np.isfinite(reward)
     assert np.isfinite(env.positions).all()
