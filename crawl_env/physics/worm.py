@@ -180,6 +180,19 @@ def advance(params: WormParams, x, full_moments, out, stats) -> None:
 
 
 @njit(cache=True)
+def _max_abs(v):
+    """``max |v_i|`` of a 1-d array, NaN if any entry is NaN (no temporary array)."""
+    m = 0.0
+    for i in range(v.size):
+        a = abs(v[i])
+        if a != a:
+            return a
+        if a > m:
+            m = a
+    return m
+
+
+@njit(cache=True)
 def _factor(x, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, lu, piv, da, db):
     """Assemble and factor the Newton matrix ``d(D(x) disp - c G(x))/dx`` into ``lu``."""
     lu[:] = 0.0
@@ -199,7 +212,7 @@ def _residual(xn, base, moments, c, l0, k_s, k_b, mu_t, mu_n, res, disp):
             disp[i, d] = xn[i, d] - base[i, d]
             res[i, d] *= -c
     add_friction(xn, disp, mu_t, mu_n, l0, res)
-    return np.abs(res).max()
+    return _max_abs(res.ravel())
 
 
 @njit(cache=True)
@@ -227,7 +240,7 @@ def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, 
             rhs[2 * i] = -res[i, 0]
             rhs[2 * i + 1] = -res[i, 1]
         lu_solve_banded(lu, piv, rhs, BAND, BAND)
-        update = np.abs(rhs).max()
+        update = _max_abs(rhs)
         if not update <= MAX_NEWTON_STEP * l0:
             return -1
         for i in range(n_nodes):

@@ -1,0 +1,207 @@
+"""Sheet-v0: the paper's contractile finite-element sheet, driven band by band."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from crawl_env.physics.checks import check_action, check_real
+from crawl_env.physics.sheet import Sheet, SheetParams
+from crawl_env.render.sheet import render_sheet
+
+UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
+
+
+class SheetEnv(gym.Env):
+    """
+    ## Description
+    A square elastic sheet ``[0, L]^2`` lies on a viscous substrate over its whole area
+    (Munoz, Condamin & Doste, *On the net displacement of contact surface centroid in
+    contractile bodies*, Example 1). It is cut into ``n_bands`` vertical bands of equal
+    width; each band can contract isotropically (an eigenstrain) and, with
+    ``friction_control``, lift off the substrate by lowering its friction. The dynamics
+    are overdamped, plane-stress linear elasticity on a P1 mesh, one backward-Euler solve
+    per step (``crawl_env.physics.sheet``). The slowest elastic relaxation of the default
+    sheet takes about ``0.17 mu L^2 / E``; the default step is ``0.05 mu L^2 / E``, so the
+    sheet settles within a few steps of a change of action.
+
+    Under friction that does not change, no contraction moves the contact (friction-
+    weighted) centroid, and with homogeneous friction the body centroid neither: the return
+    is zero to round-off. Crawling needs friction that changes in time, e.g. an inchworm
+    (lift the rear and contract, lift the front and relax). The task is to move along +x.
+
+    ## Action Space
+    ``Box(-1, 1, (n_bands,) or (2 n_bands,), float32)``. Finite values outside ``[-1, 1]``
+    are clipped; NaN, inf or a wrong shape raise ``ValueError``.
+
+    | Index               | Meaning                   | Physical value                       |
+    |---------------------|---------------------------|--------------------------------------|
+    | ``j < n_bands``     | contraction of band ``j`` | ``eps_j = max_contraction (a+1)/2``  |
+    | ``n_bands + j``     | friction of band ``j``    | ``m_j = min_friction``               |
+    | (friction_control)  | (times ``mu``)            | ``+ (1 - min_friction) (a+1)/2``     |
+
+    Without ``friction_control`` every band keeps ``m_j = 1``. A multiplier below ``1e-3``
+    is raised to ``1e-3`` by the solver, so even a fully lifted sheet stays well posed.
+
+    ## Observation Space
+    ``Box(low, high, (4 n_bands + 4,), float32)``, egocentric (no absolute position);
+    "unbounded" entries use the largest float32 as bound (finite, so no checker warning):
+
+    | Index                  | Observation                                    | Range         |
+    |------------------------|------------------------------------------------|---------------|
+    | ``j``                  | band ``j`` mean strain ``eps_xx`` (from ``u``) | unbounded     |
+    | ``n_bands + j``        | band ``j`` mean strain ``eps_yy``              | unbounded     |
+    | ``2 n_bands + j``      | band ``j`` contraction ``eps_j`` of last step  | [0, max_con.] |
+    | ``3 n_bands + j``      | band ``j`` friction multiplier ``m_j``         | [0, 1]        |
+    | ``4 n_bands + (0, 1)`` | body-centroid velocity (x, y), ``L`` per time  | unbounded     |
+    | ``4 n_bands + (2, 3)`` | (contact - body centroid) / ``L``, (x, y)      | [-2, 2]       |
+
+    ## Rewards
+    ``reward = reward_forward + reward_ctrl``: ``reward_forward`` is the displacement of the
+    body (area-weighted) centroid along +x during the step, in body lengths, so the return
+    is the net displacement; ``reward_ctrl = -ctrl_cost_weight * |a|^2`` is zero by default.
+
+    ## Starting State
+    The undeformed sheet with its corner at the origin, all bands relaxed and in contact,
+    plus independent uniform noise in ``[-reset_noise_scale, reset_noise_scale] L`` on every
+    nodal displacement.
+
+    ## Episode End
+    ``terminated`` is always ``False``; the registered id truncates after 200 steps.
+
+    ## Info
+    ``centroid`` and ``contact_centroid`` ``(2,)`` arrays (absolute positions after the
+    step), ``x_position``, ``x_velocity`` (body centroid, body lengths per unit time),
+    ``reward_forward`` and ``reward_ctrl``.
+
+    ## Arguments
+    | Argument             | Default | Meaning                                                   |
+    |----------------------|---------|-----------------------------------------------------------|
+    | ``nx``, ``ny``       | 12, 12  | mesh cells along x and y                                  |
+    | ``n_bands``          | 6       | vertical bands (``<= nx``)                                |
+    | ``length``           | 1.0     | side ``L`` of the sheet                                   |
+    | ``youngs_modulus``   | 1.0     | ``E``                                                     |
+    | ``poisson_ratio``    | 0.3     | ``nu`` in ``(-1, 0.5)``                                   |
+    | ``mu``               | 1.0     | friction per unit area of a band in contact               |
+    | ``max_contraction``  | 0.1     | eigenstrain of a fully contracted band                    |
+    | ``friction_control`` | True    | actions also set band friction                            |
+    | ``min_friction``     | 0.0     | multiplier of a fully lifted band (solver floor 1e-3)     |
+    | ``dt``               | 0.05    | step, i.e. ``0.05 mu L^2 / E`` at the defaults            |
+    | ``reset_noise_scale``| 1e-3    | nodal displacement noise at reset, in body lengths        |
+    | ``ctrl_cost_weight`` | 0.0     | weight of the squared-action cost                         |
+    | ``render_mode``      | None    | ``"rgb_array"`` or ``None``                               |
+
+    ## Version History
+    - v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+
+    def __init__(
+        self,
+        nx: int = 12,
+        ny: int = 12,
+        n_bands: int = 6,
+        length: float = 1.0,
+        youngs_modulus: float = 1.0,
+        poisson_ratio: float = 0.3,
+        mu: float = 1.0,
+        max_contraction: float = 0.1,
+        friction_control: bool = True,
+        min_friction: float = 0.0,
+        dt: float = 0.05,
+        reset_noise_scale: float = 1e-3,
+        ctrl_cost_weight: float = 0.0,
+        render_mode: str | None = None,
+    ):
+        self.params = SheetParams(
+            nx=nx, ny=ny, n_bands=n_bands, length=length, youngs_modulus=youngs_modulus,
+            poisson_ratio=poisson_ratio, mu=mu, dt=dt, max_contraction=max_contraction,
+            min_friction=min_friction,
+        )
+        if not isinstance(friction_control, (bool, np.bool_)):
+            raise ValueError(f"friction_control must be True or False, got {friction_control!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.friction_control = bool(friction_control)
+        self.reset_noise_scale = check_real("reset_noise_scale", reset_noise_scale, low=0.0)
+        self.ctrl_cost_weight = check_real("ctrl_cost_weight", ctrl_cost_weight, low=0.0)
+        self.render_mode = render_mode
+        self.sheet = Sheet(self.params)
+        n_actions = 2 * n_bands if self.friction_control else n_bands
+        self.action_space = spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
+        self.observation_space = self._observation_box()
+        self._u = np.zeros(self.sheet.n_dofs)
+        self._contraction = np.zeros(n_bands)
+        self._friction = np.ones(n_bands)
+        self._velocity = np.zeros(2)
+        self._measure()
+
+    def _observation_box(self) -> spaces.Box:
+        """Bounds of the table in the docstring; ``UNBOUNDED`` stands in for infinity."""
+        n_bands, p = self.params.n_bands, self.params
+        low = np.concatenate([np.full(2 * n_bands, -UNBOUNDED), np.zeros(2 * n_bands),
+                              np.full(2, -UNBOUNDED), np.full(2, -2.0)])
+        high = np.concatenate([np.full(2 * n_bands, UNBOUNDED), np.full(n_bands, p.max_contraction),
+                               np.ones(n_bands), np.full(2, UNBOUNDED), np.full(2, 2.0)])
+        return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """A copy of the deformed nodal positions ``(n_nodes, 2)``."""
+        return self.sheet.positions(self._u)
+
+    def _measure(self) -> None:
+        """Update the band strains ``(2 n_bands,)`` and both centroids ``(2,)`` from ``u``."""
+        self._strains, self._centroid, self._contact_centroid = self.sheet.measure(
+            self._u, self._friction
+        )
+
+    def _obs(self) -> np.ndarray:
+        offset = (self._contact_centroid - self._centroid) / self.params.length
+        return np.concatenate(
+            [self._strains, self._contraction, self._friction, self._velocity, offset]
+        ).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        noise = self.reset_noise_scale * self.params.length
+        self._u = self.np_random.uniform(-noise, noise, self.sheet.n_dofs)
+        self._contraction = np.zeros(self.params.n_bands)
+        self._friction = np.ones(self.params.n_bands)
+        self._velocity = np.zeros(2)
+        self._measure()
+        return self._obs(), {}
+
+    def step(self, action):
+        a = check_action(action, self.action_space.shape)
+        p, n_bands = self.params, self.params.n_bands
+        self._contraction = p.max_contraction * 0.5 * (a[:n_bands] + 1.0)
+        if self.friction_control:
+            self._friction = p.min_friction + (1.0 - p.min_friction) * 0.5 * (a[n_bands:] + 1.0)
+        before = self._centroid
+        self._u = self.sheet.step(self._u, self._contraction, self._friction)
+        self._measure()
+        after = self._centroid
+        self._velocity = (after - before) / (p.length * p.dt)
+        reward_forward = (after[0] - before[0]) / p.length
+        reward_ctrl = -self.ctrl_cost_weight * float(a @ a)
+        info = {
+            "centroid": after.copy(),
+            "contact_centroid": self._contact_centroid.copy(),
+            "x_position": after[0],
+            "x_velocity": self._velocity[0],
+            "reward_forward": reward_forward,
+            "reward_ctrl": reward_ctrl,
+        }
+        return self._obs(), reward_forward + reward_ctrl, False, False, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        mesh = self.sheet.mesh
+        return render_sheet(
+            self.positions, mesh.triangles, mesh.element_band, self._contraction,
+            self._friction, self.params.max_contraction, self.params.length,
+        )

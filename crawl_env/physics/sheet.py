@@ -1,0 +1,338 @@
+"""The contractile finite-element sheet of the paper's Example 1 (numpy/scipy/numba only).
+
+A square sheet ``[0, L]^2`` lies flat on a viscous substrate over its whole area. It is a
+plane-stress, small-strain linear elastic solid (``youngs_modulus`` E, ``poisson_ratio`` nu)
+meshed with P1 triangles (see ``crawl_env.physics.sheet_mesh`` for the mesh conventions).
+
+- **Contraction.** ``n_bands`` vertical bands of equal width each carry an isotropic
+  eigenstrain ``eps_j >= 0``: the stress is ``sigma = C (eps(u) + eps_j I)``, so a
+  contracting band's stress-free state is shrunk by ``eps_j``. The contraction enters the
+  balance as the nodal force ``f_c = sum_j eps_j F_j`` with zero net force and torque.
+- **Friction.** Per unit reference area the substrate resists sliding with ``mu * m_j``,
+  ``m_j`` the friction multiplier of band ``j`` (``1`` = full contact, ``0`` = lifted).
+  Lumped to nodes: ``w_i = sum_e mu m_e A_e / 3`` and the force on node ``i`` is ``-w_i v_i``.
+- **Friction floor.** Multipliers are raised to ``FRICTION_FLOOR = 1e-3`` before use. A
+  lifted band thus keeps a thousandth of its friction: with every band lifted the system
+  stays positive definite (``K`` alone is singular: rigid motions cost no energy), so a step
+  never divides by zero, and the floor's effect on motion is at the 1e-3 level.
+- **Time step.** Backward Euler on the overdamped balance ``W v + K u = f_c`` is one linear
+  solve per step, ``(W/dt + K) u_new = W u_old / dt + f_c``. The matrix is symmetric
+  positive definite and banded. For even ``ny`` the mesh is mirror-symmetric about
+  ``y = L/2`` and bands are vertical, so the system splits exactly into symmetric and
+  antisymmetric fields, each of about half the bandwidth: the solve runs in that basis
+  (``sheet_mesh.mirror_basis``), a numba banded Cholesky (``sheet_banded``). The factor is
+  cached and reused while the friction multipliers are unchanged.
+- **Centroids.** Positions are ``x = X + u``. The body centroid is the mean of nodal
+  positions weighted by lumped area ``A_e / 3``; the contact centroid is weighted by ``w_i``.
+  The rows of ``K`` and every ``F_j`` sum to zero, so with friction held fixed the contact
+  centroid does not move, whatever the contraction, to round-off.
+
+Band ``0`` is the one at ``x = 0``: crawling along +x, it is the rear. Displacements ``u`` are
+flat ``(n_dofs,)`` vectors, ``u[2 i]`` and ``u[2 i + 1]`` the x and y
+displacement of node ``i``; batched functions take a leading ``batch`` axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import scipy.sparse as sp
+
+from crawl_env.physics.checks import check_int, check_positive, check_real
+from crawl_env.physics.sheet_banded import implicit_step
+from crawl_env.physics.sheet_mesh import (
+    band_contraction_forces,
+    band_node_areas,
+    mirror_basis,
+    mirror_nodes,
+    plane_stress_elasticity,
+    stiffness_matrix,
+    structured_mesh,
+)
+
+FRICTION_FLOOR = 1e-3  # smallest friction multiplier the solver uses, relative to mu
+
+
+def _two_per_row(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """Columns ``(n, 2)`` and values ``(n, 2)`` of a sparse matrix with <= 2 entries a row."""
+    matrix = matrix.tocsr()
+    matrix.sort_indices()
+    counts = np.diff(matrix.indptr)
+    columns = np.zeros((matrix.shape[0], 2), dtype=np.int64)
+    values = np.zeros((matrix.shape[0], 2))
+    slot = np.arange(matrix.nnz) - np.repeat(matrix.indptr[:-1], counts)
+    rows = np.repeat(np.arange(matrix.shape[0]), counts)
+    columns[rows, slot] = matrix.indices
+    values[rows, slot] = matrix.data
+    return columns, values
+
+
+@numba.njit(cache=True, fastmath=True)
+def _measure(operator, offset, band_area, u, friction, out):
+    """``out = [operator @ u + offset, contact centroid]``, ``(rows + 2,)`` (Sheet.measure)."""
+    rows = operator.shape[0]
+    n_bands = band_area.shape[0]
+    for r in range(rows):
+        acc = offset[r]
+        for i in range(u.shape[0]):
+            acc += operator[r, i] * u[i]
+        out[r] = acc
+    weight = 0.0
+    out[rows] = 0.0
+    out[rows + 1] = 0.0
+    first_moment = rows - 2 * n_bands  # band moments x, then y, end the operator rows
+    for b in range(n_bands):
+        m = max(friction[b], FRICTION_FLOOR)
+        weight += m * band_area[b]
+        out[rows] += m * out[first_moment + b]
+        out[rows + 1] += m * out[first_moment + n_bands + b]
+    out[rows] /= weight
+    out[rows + 1] /= weight
+
+
+@dataclass(frozen=True)
+class SheetParams:
+    """Parameters of the sheet; every field is checked on construction.
+
+    Attributes:
+        nx, ny: cells along x and y (``>= 1``).
+        n_bands: vertical bands of equal width, ``1 <= n_bands <= nx``.
+        length: side ``L`` of the square reference sheet.
+        youngs_modulus: ``E > 0`` (force per length, unit thickness).
+        poisson_ratio: ``nu`` in ``(-1, 0.5)``.
+        mu: friction per unit area and unit velocity of a band in full contact, ``> 0``.
+        dt: time step, ``> 0``; the viscous time is ``mu L^2 / E``.
+        max_contraction: eigenstrain of a fully contracted band, in ``[0, 1)``.
+        min_friction: friction multiplier of a fully lifted band, in ``[0, 1]`` (the solver
+            still floors it at ``FRICTION_FLOOR``).
+    """
+
+    nx: int = 12
+    ny: int = 12
+    n_bands: int = 6
+    length: float = 1.0
+    youngs_modulus: float = 1.0
+    poisson_ratio: float = 0.3
+    mu: float = 1.0
+    dt: float = 0.05
+    max_contraction: float = 0.1
+    min_friction: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_int("nx", self.nx, 1)
+        check_int("ny", self.ny, 1)
+        check_int("n_bands", self.n_bands, 1, self.nx)
+        check_positive("length", self.length)
+        check_positive("youngs_modulus", self.youngs_modulus)
+        check_real("poisson_ratio", self.poisson_ratio, low=-1.0, high=0.5, low_open=True,
+                   high_open=True)
+        check_positive("mu", self.mu)
+        check_positive("dt", self.dt)
+        check_real("max_contraction", self.max_contraction, low=0.0, high=1.0, high_open=True)
+        check_real("min_friction", self.min_friction, low=0.0, high=1.0)
+
+    @property
+    def viscous_time(self) -> float:
+        """``mu L^2 / E``, the time scale of viscous relaxation of the whole sheet."""
+        return self.mu * self.length**2 / self.youngs_modulus
+
+    @property
+    def band_width(self) -> float:
+        return self.length / self.n_bands
+
+    @property
+    def band_centers(self) -> np.ndarray:
+        """``(n_bands,)`` x coordinate of each band's centre line."""
+        return (np.arange(self.n_bands) + 0.5) * self.band_width
+
+
+class Sheet:
+    """The assembled sheet: mesh, stiffness, band operators, and the implicit step.
+
+    Everything is built once from ``params``; the only mutable state is the cache of the
+    last Cholesky factor (keyed on the friction multipliers), which never changes results.
+    """
+
+    def __init__(self, params: SheetParams):
+        self.params = params
+        p = params
+        self.mesh = structured_mesh(p.nx, p.ny, p.length, p.n_bands)
+        self.elasticity = plane_stress_elasticity(p.youngs_modulus, p.poisson_ratio)
+        self.stiffness = stiffness_matrix(self.mesh, self.elasticity)
+        self.band_forces = band_contraction_forces(self.mesh, self.elasticity, p.n_bands)
+        self.band_areas = band_node_areas(self.mesh, p.n_bands)  # (n_bands, n_nodes)
+        if p.ny % 2 == 0:  # make the lumped areas exactly mirror-symmetric
+            self.band_areas = 0.5 * (self.band_areas + self.band_areas[:, mirror_nodes(p.nx, p.ny)])
+        self.node_areas = self.band_areas.sum(axis=0)
+        self._build_solver()
+        self._build_measure()
+
+    def _build_solver(self) -> None:
+        """Operators of the step in the mirror-parity basis ``q = Q^T u`` (``mirror_basis``).
+
+        There ``K`` and ``W`` are block diagonal (symmetric and antisymmetric fields), so one
+        banded Cholesky of half the bandwidth serves both blocks. Entries coupling the blocks
+        are round-off (``|.| < 1e-14 |K|``) and are dropped.
+        """
+        p = self.params
+        basis = mirror_basis(p.nx, p.ny)
+        reduced = (basis.T @ self.stiffness @ basis).tocoo()
+        n_symmetric = self.n_dofs // 2 if p.ny % 2 == 0 else self.n_dofs
+        same_block = (reduced.row < n_symmetric) == (reduced.col < n_symmetric)
+        lower = same_block & (reduced.row >= reduced.col)
+        rows, cols, vals = reduced.row[lower], reduced.col[lower], reduced.data[lower]
+        half_bandwidth = int((rows - cols).max())
+        self._stiffness_band = np.zeros((self.n_dofs + half_bandwidth, half_bandwidth + 1))
+        np.add.at(self._stiffness_band, (cols, rows - cols), vals)
+        # W is mirror-symmetric and diagonal, so Q^T W Q is diagonal with entries (Q*Q)^T w.
+        shift = np.repeat(p.mu * self.band_areas / p.dt, 2, axis=1)  # (n_bands, n_dofs)
+        self._band_shift = np.ascontiguousarray((basis.multiply(basis).T @ shift.T).T)
+        self._band_forces = np.ascontiguousarray((basis.T @ self.band_forces.T).T)
+        self._gather_index, self._gather_value = _two_per_row(basis.T.tocsr())  # q = Q^T u
+        self._scatter_index, self._scatter_value = _two_per_row(basis)  # u = Q q
+        self._factor = np.zeros_like(self._stiffness_band)
+        self._factor_friction = np.full(p.n_bands, np.nan)
+        self._work = np.zeros(self.n_dofs + half_bandwidth)
+
+    def _build_measure(self) -> None:
+        """Rows of ``measure``: band strains, body centroid, band moments (x then y)."""
+        n_bands, zero = self.params.n_bands, np.zeros(self.n_dofs)
+        moments = self.band_moment_operator()
+        moments_at_rest = self.band_moments(zero).T.ravel()
+        total_area = self.band_area.sum()
+        centroid = moments.reshape(2, n_bands, -1).sum(axis=1) / total_area
+        centroid_at_rest = moments_at_rest.reshape(2, n_bands).sum(axis=1) / total_area
+        self._measure_operator = np.vstack([self.band_strain_operator(), centroid, moments])
+        self._measure_offset = np.concatenate(
+            [np.zeros(2 * n_bands), centroid_at_rest, moments_at_rest]
+        )
+        self._band_area = self.band_area
+
+    @property
+    def n_dofs(self) -> int:
+        return self.mesh.n_dofs
+
+    @property
+    def reference_positions(self) -> np.ndarray:
+        """``(n_nodes, 2)`` nodal positions of the undeformed sheet."""
+        return self.mesh.nodes
+
+    def floored_friction(self, friction: np.ndarray) -> np.ndarray:
+        """Multipliers ``(..., n_bands)`` raised to ``FRICTION_FLOOR``, as the solver uses them."""
+        return np.maximum(friction, FRICTION_FLOOR, dtype=np.float64)
+
+    def friction_weights(self, friction: np.ndarray) -> np.ndarray:
+        """Nodal friction weights ``w_i`` ``(..., n_nodes)`` of multipliers ``(..., n_bands)``."""
+        return self.params.mu * self.floored_friction(friction) @ self.band_areas
+
+    def step(self, u: np.ndarray, contraction: np.ndarray, friction: np.ndarray) -> np.ndarray:
+        """``u_new`` ``(n_dofs,)`` after one step from ``u`` ``(n_dofs,)``.
+
+        ``contraction``: ``(n_bands,)`` band eigenstrains; ``friction``: ``(n_bands,)`` band
+        friction multipliers (floored at ``FRICTION_FLOOR``).
+        """
+        return self.step_batch(
+            np.reshape(u, (1, -1)), np.reshape(contraction, (1, -1)), np.reshape(friction, (1, -1))
+        ).reshape(-1)
+
+    def step_batch(
+        self, u: np.ndarray, contraction: np.ndarray, friction: np.ndarray
+    ) -> np.ndarray:
+        """``u_new`` ``(batch, n_dofs)`` after one step of ``batch`` sheets sharing ``K``.
+
+        ``u``: ``(batch, n_dofs)``; ``contraction``, ``friction``: ``(batch, n_bands)``. Sheets
+        with the friction of the previous sheet (or of the previous call) reuse its factor.
+        """
+        u = np.ascontiguousarray(u, dtype=np.float64)
+        u_new = np.empty_like(u)
+        implicit_step(
+            self._stiffness_band,
+            self._band_shift,
+            self._band_forces,
+            self._gather_index,
+            self._gather_value,
+            self._scatter_index,
+            self._scatter_value,
+            u,
+            np.ascontiguousarray(contraction, dtype=np.float64),
+            np.maximum(friction, FRICTION_FLOOR, dtype=np.float64),
+            self._factor,
+            self._factor_friction,
+            self._work,
+            u_new,
+        )
+        return u_new
+
+    def hold(
+        self, u: np.ndarray, contraction: np.ndarray, friction: np.ndarray, n_steps: int
+    ) -> np.ndarray:
+        """``u`` ``(n_dofs,)`` after ``n_steps`` steps under fixed contraction and friction."""
+        for _ in range(n_steps):
+            u = self.step(u, contraction, friction)
+        return u
+
+    def positions(self, u: np.ndarray) -> np.ndarray:
+        """Nodal positions ``(..., n_nodes, 2)`` of displacements ``(..., n_dofs)``."""
+        return self.mesh.nodes + np.reshape(u, (*np.shape(u)[:-1], -1, 2))
+
+    @property
+    def band_area(self) -> np.ndarray:
+        """``(n_bands,)`` reference area of each band."""
+        return self.band_areas.sum(axis=1)
+
+    def band_moments(self, u: np.ndarray) -> np.ndarray:
+        """``(..., n_bands, 2)`` first area moments ``sum_i a_ij x_i`` of each band.
+
+        ``a_ij`` is node ``i``'s lumped area in band ``j``; both centroids follow from these.
+        """
+        return self.band_areas @ self.positions(u)
+
+    def band_moment_operator(self) -> np.ndarray:
+        """``(2 n_bands, n_dofs)`` matrix ``M`` with ``band_moments(u)[..., j, k]`` equal to
+        ``(M u)[k n_bands + j]`` plus its value at ``u = 0``."""
+        operator = np.zeros((2, self.params.n_bands, self.n_dofs))
+        operator[0, :, 0::2] = self.band_areas
+        operator[1, :, 1::2] = self.band_areas
+        return operator.reshape(2 * self.params.n_bands, self.n_dofs)
+
+    def body_centroid(self, u: np.ndarray) -> np.ndarray:
+        """Area-weighted centroid ``(..., 2)`` of the deformed sheet."""
+        return self.band_moments(u).sum(axis=-2) / self.band_area.sum()
+
+    def contact_centroid(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
+        """Friction-weighted centroid ``(..., 2)``; ``friction``: ``(..., n_bands)``."""
+        m = self.floored_friction(friction)
+        moments = self.band_moments(u)
+        return np.einsum("...j,...jk->...k", m, moments) / (m @ self.band_area)[..., None]
+
+    def measure(
+        self, u: np.ndarray, friction: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Band strains ``(2 n_bands,)``, body and contact centroids ``(2,)`` of one sheet.
+
+        ``u``: ``(n_dofs,)``, ``friction``: ``(n_bands,)``. The same values as
+        ``band_strain_operator() @ u``, ``body_centroid(u)`` and ``contact_centroid(u,
+        friction)``, in one compiled pass: the single-sheet fast path of the environment.
+        """
+        n_bands = self.params.n_bands
+        out = np.empty(self._measure_operator.shape[0] + 2)
+        _measure(self._measure_operator, self._measure_offset, self._band_area,
+                 np.asarray(u, dtype=np.float64), np.asarray(friction, dtype=np.float64), out)
+        return out[: 2 * n_bands], out[2 * n_bands : 2 * n_bands + 2], out[-2:]
+
+    def band_strain_operator(self) -> np.ndarray:
+        """``(2 n_bands, n_dofs)`` map from ``u`` to band-mean strains.
+
+        Rows ``0..n_bands-1`` give each band's area-weighted mean ``eps_xx``, rows
+        ``n_bands..2 n_bands-1`` its mean ``eps_yy``.
+        """
+        mesh, n_bands = self.mesh, self.params.n_bands
+        g = mesh.gradients * mesh.areas[:, None, None]  # (n_elements, 3, 2)
+        operator = np.zeros((2, n_bands, self.n_dofs))
+        for axis in range(2):
+            rows = np.broadcast_to(mesh.element_band[:, None], (mesh.n_elements, 3))
+            np.add.at(operator[axis], (rows, 2 * mesh.triangles + axis), g[..., axis])
+        band_area = np.bincount(mesh.element_band, weights=mesh.areas, minlength=n_bands)
+        return (operator / band_area[:, None]).reshape(2 * n_bands, self.n_dofs)

@@ -1,0 +1,164 @@
+"""The contractile FEM sheet: assembly, conservation laws, and the paper's Example 1."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import skfem
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from skfem.models.elasticity import linear_elasticity
+
+from agents.example1 import run_example1
+from crawl_env.physics.sheet import FRICTION_FLOOR, Sheet, SheetParams
+from crawl_env.physics.sheet_mesh import mirror_basis, mirror_nodes
+
+
+@pytest.fixture(scope="module")
+def sheet() -> Sheet:
+    return Sheet(SheetParams())
+
+
+def rigid_modes(sheet: Sheet) -> dict[str, np.ndarray]:
+    """Translations along x and y and the linearised rotation about the centre, ``(n_dofs,)``."""
+    x = sheet.reference_positions - 0.5 * sheet.params.length
+    modes = {"x": np.zeros_like(x), "y": np.zeros_like(x)}
+    modes["x"][:, 0] = 1.0
+    modes["y"][:, 1] = 1.0
+    modes["rotation"] = np.stack([-x[:, 1], x[:, 0]], axis=1)
+    return {name: mode.ravel() for name, mode in modes.items()}
+
+
+@pytest.mark.parametrize("ny", [12, 7])
+def test_stiffness_matrix_matches_scikit_fem_assembly(ny):
+    sheet = Sheet(SheetParams(nx=9, ny=ny, n_bands=3, youngs_modulus=2.5, poisson_ratio=0.3))
+    mesh = skfem.MeshTri(sheet.mesh.nodes.T.copy(), sheet.mesh.triangles.T.copy())
+    basis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementTriP1()))
+    e, nu = 2.5, 0.3
+    # Plane stress is plane strain with lambda replaced by E nu / (1 - nu^2).
+    k_ref = linear_elasticity(Lambda=e * nu / (1 - nu**2), Mu=e / (2 * (1 + nu))).assemble(basis)
+    order = basis.nodal_dofs.T.ravel()  # skfem dof of (node 0 x, node 0 y, node 1 x, ...)
+    k_ref = k_ref.toarray()[np.ix_(order, order)]
+    np.testing.assert_allclose(
+        sheet.stiffness.toarray(), k_ref, rtol=0, atol=1e-12 * np.abs(k_ref).max()
+    )
+
+
+def test_rigid_translations_and_rotation_carry_no_energy(sheet):
+    k = sheet.stiffness
+    for name, mode in rigid_modes(sheet).items():
+        assert np.abs(k @ mode).max() < 1e-13, name
+
+
+def test_band_contraction_forces_have_zero_net_force_and_torque(sheet):
+    for force in sheet.band_forces:
+        for name, mode in rigid_modes(sheet).items():
+            assert abs(force @ mode) < 1e-14, name
+
+
+def test_mesh_is_mirror_symmetric_so_the_mirror_basis_block_diagonalises_k(sheet):
+    q = mirror_basis(sheet.params.nx, sheet.params.ny)
+    np.testing.assert_allclose((q.T @ q).toarray(), np.eye(sheet.n_dofs), atol=1e-15)
+    image = sheet.mesh.nodes[mirror_nodes(sheet.params.nx, sheet.params.ny)]
+    mirrored_y = sheet.params.length - sheet.mesh.nodes[:, 1]
+    np.testing.assert_allclose(image[:, 1], mirrored_y, atol=1e-15)
+    reduced = (q.T @ sheet.stiffness @ q).toarray()
+    half = sheet.n_dofs // 2
+    assert np.abs(reduced[:half, half:]).max() < 1e-14 * np.abs(reduced).max()
+
+
+@pytest.mark.parametrize("ny", [12, 11])
+def test_step_solves_the_backward_euler_system(ny):
+    sheet = Sheet(SheetParams(ny=ny))
+    rng = np.random.default_rng(ny)
+    u, eps, m = rng.normal(0, 1e-2, sheet.n_dofs), rng.uniform(0, 0.1, 6), rng.uniform(0, 1, 6)
+    w = np.repeat(sheet.friction_weights(m), 2) / sheet.params.dt
+    matrix = sheet.stiffness.toarray() + np.diag(w)
+    expected = np.linalg.solve(matrix, w * u + eps @ sheet.band_forces)
+    np.testing.assert_allclose(sheet.step(u, eps, m), expected, rtol=0, atol=1e-13)
+
+
+def test_batched_step_matches_single_steps_and_cached_factors_change_nothing(sheet):
+    rng = np.random.default_rng(1)
+    u = rng.normal(0, 1e-2, (5, sheet.n_dofs))
+    eps = rng.uniform(0, 0.1, (5, 6))
+    m = rng.uniform(0, 1, (5, 6))
+    m[2] = m[1]  # consecutive sheets sharing friction reuse the factor
+    batched = sheet.step_batch(u, eps, m)
+    for i in range(5):
+        np.testing.assert_array_equal(batched[i], Sheet(sheet.params).step(u[i], eps[i], m[i]))
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    contractions=st.lists(
+        st.lists(st.floats(0.0, 0.1), min_size=6, max_size=6), min_size=1, max_size=15
+    ),
+    friction=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6),
+)
+def test_contact_centroid_is_still_under_any_contraction(sheet, contractions, friction):
+    m = np.array(friction)
+    u = np.zeros(sheet.n_dofs)
+    start = sheet.contact_centroid(u, m)
+    for eps in contractions:
+        u = sheet.step(u, np.array(eps), m)
+    assert np.abs(sheet.contact_centroid(u, m) - start).max() < 1e-12
+
+
+@pytest.fixture(scope="module")
+def example1_rows(tmp_path_factory):
+    out = tmp_path_factory.mktemp("example1")
+    rows = run_example1(out, n_bands=5, cells_per_band=2, n_steps=200)
+    assert (out / "example1.csv").is_file() and (out / "example1.png").is_file()
+    return {case: [r for r in rows if r["case"] == case] for case in "ab"}
+
+
+def test_case_a_one_contracting_band_moves_neither_centroid(example1_rows):
+    for row in example1_rows["a"]:
+        assert abs(row["body_dx"]) < 1e-12 and abs(row["contact_dx"]) < 1e-12, row
+
+
+def test_case_b_frictionless_band_moves_body_towards_contact_centroid(example1_rows):
+    rows = example1_rows["b"]
+    body = np.array([r["body_dx"] for r in rows])
+    c = np.array([r["c"] for r in rows])
+    assert all(abs(r["contact_dx"]) < 1e-12 for r in rows)
+    assert (body[c < 0.5] > 1e-4).all() and (body[c > 0.5] < -1e-4).all()
+    assert abs(body[c == 0.5][0]) < 1e-12  # the middle band is centred exactly
+    np.testing.assert_allclose(body, -body[::-1], rtol=0, atol=1e-12)  # antisymmetric in c
+    np.testing.assert_allclose(body, [r["predicted_dx"] for r in rows], rtol=0, atol=1e-12)
+
+
+def test_all_bands_lifted_keeps_the_state_finite_without_warnings(sheet):
+    u = np.zeros(sheet.n_dofs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        u = sheet.hold(u, np.full(6, 0.1), np.zeros(6), 50)
+        centroid = sheet.contact_centroid(u, np.zeros(6))
+    assert np.isfinite(u).all() and np.isfinite(centroid).all()
+    assert np.all(sheet.floored_friction(np.zeros(6)) == FRICTION_FLOOR)
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("nx", 0), ("ny", 0), ("nx", 2.5), ("n_bands", 0), ("n_bands", 13), ("length", 0.0),
+        ("youngs_modulus", -1.0), ("poisson_ratio", 0.5), ("poisson_ratio", -1.0),
+        ("mu", 0.0), ("dt", 0.0), ("dt", float("nan")), ("max_contraction", -0.1),
+        ("max_contraction", 1.0), ("min_friction", -0.1), ("min_friction", 1.5),
+    ],
+)
+def test_bad_sheet_parameters_raise_value_error_naming_the_parameter(name, value):
+    with pytest.raises(ValueError, match=name):
+        SheetParams(**{name: value})
+
+
+def test_measure_agrees_with_the_strain_and_centroid_operators(sheet):
+    rng = np.random.default_rng(3)
+    u, m = rng.normal(0, 1e-2, sheet.n_dofs), rng.uniform(0, 1, 6)
+    strains, centroid, contact = sheet.measure(u, m)
+    np.testing.assert_allclose(strains, sheet.band_strain_operator() @ u, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(centroid, sheet.body_centroid(u), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(contact, sheet.contact_centroid(u, m), rtol=0, atol=1e-15)
