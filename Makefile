@@ -11,7 +11,7 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e ".[train,dev]"
 	touch $@
 
-.PHONY: demo test bench
+.PHONY: demo test bench clean
 demo: $(VENV)/.installed
 	$(PY) -m agents.demo --out out/demo
 
@@ -21,3 +21,8 @@ test: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet "gymnasium[mujoco]>=1.4,<2"
 	$(PY) benchmarks/throughput.py
+
+# numba caches compiled kernels per source file; a kernel calling into an edited module
+# keeps the old code until its cache is cleared. Run after editing crawl_env/physics.
+clean:
+	find . -name "*.nbi" -delete -o -name "*.nbc" -delete

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 from scipy.integrate import solve_ivp
 
 from crawl_env.physics.worm import WormParams, straight_positions
 from crawl_env.physics.worm_forces import CHORD_MIN, add_internal_forces
+
+# CI replays the same hypothesis examples every run; locally each run explores new ones.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 PAPER_GAIT = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
 

@@ -25,10 +25,11 @@ Regularisation, which only acts on strongly folded shapes:
   strongly bent joint, both forces fade out together instead of dividing by zero. The same
   factor on both keeps them torque-free (``|f-| l- = |f+| l+``) in every configuration.
   Exact while ``|l-|, |l+| >= l_min`` (joint angles below ~150 degrees).
-* A segment's length enters the stretching energy as ``|d|`` above
-  ``SEGMENT_MIN * l0`` and as the same C^1 blend as the chord below, so a segment crushed
-  to a point by huge moments has a smooth energy. ``sin^2(theta) = (a x b)^2 / (|a|^2 |b|^2)``
-  uses ``|a|^2 + eps^2``, ``eps = LENGTH_EPS * l0``.
+* A segment's length ``|d|`` enters the energy as the blended length ``s(|d|)``: ``|d|``
+  above ``SEGMENT_MIN * l0`` and the same C^1 blend as the chord below, both in the
+  stretching term and in ``sin^2(theta) = (a x b)^2 / (s_a^2 s_b^2)``, so a segment crushed
+  to a point has a smooth energy (its joints stop resisting bending). Exact while every
+  segment is longer than ``SEGMENT_MIN * l0``.
 
 All kernels here add into caller-owned arrays, so the solver allocates nothing per call.
 """
@@ -40,8 +41,7 @@ from numba import njit
 
 CHORD_MIN = 0.5  # d_min / l0
 LEVER_MIN = 0.25  # l_min / l0
-SEGMENT_MIN = 0.1  # segment length below which the stretching energy is blended
-LENGTH_EPS = 1e-9  # eps / l0
+SEGMENT_MIN = 0.1  # segment length / l0 below which the energy uses the blended length
 
 # Each interior-node term depends on (a, b); d(a, b)/d(x_{i-1}, x_i, x_{i+1}) per node:
 _CA = np.array([-1.0, 1.0, 0.0])
@@ -90,6 +90,14 @@ def _segment(dx, dy, d_min):
     return (norm * norm + d_min * d_min) / (2.0 * d_min), 1.0 / d_min
 
 
+@njit(cache=True, inline="always")
+def _squared_length(dx, dy, d_min):
+    """``p = s(|d|)^2`` with ``dp/dd = 2 sigma d`` and ``d2p/dd2 = 2 sigma I + 2 tau d d^T``."""
+    s, g = _segment(dx, dy, d_min)
+    tau = g * g if dx * dx + dy * dy < d_min * d_min else 0.0
+    return s * s, s * g, tau
+
+
 @njit(cache=True)
 def _chord(x, i, n_nodes, d_min):
     """Chord tangent of node ``i`` (end nodes use their own segment), ``P``, and the
@@ -104,10 +112,10 @@ def _chord(x, i, n_nodes, d_min):
 def elastic_energy(x, l0, k_s, k_b):
     """``Phi(x)`` for one worm ``x: (n_nodes, 2)``."""
     n_nodes = x.shape[0]
-    eps2 = (LENGTH_EPS * l0) ** 2
+    seg_min = SEGMENT_MIN * l0
     phi = 0.0
     for j in range(n_nodes - 1):
-        length, _ = _segment(x[j + 1, 0] - x[j, 0], x[j + 1, 1] - x[j, 1], SEGMENT_MIN * l0)
+        length, _ = _segment(x[j + 1, 0] - x[j, 0], x[j + 1, 1] - x[j, 1], seg_min)
         phi += k_s * (length - l0) ** 2
     for i in range(1, n_nodes - 1):
         ax = x[i, 0] - x[i - 1, 0]
@@ -115,7 +123,9 @@ def elastic_energy(x, l0, k_s, k_b):
         bx = x[i + 1, 0] - x[i, 0]
         by = x[i + 1, 1] - x[i, 1]
         c = ax * by - ay * bx
-        phi += k_b * c * c / ((ax * ax + ay * ay + eps2) * (bx * bx + by * by + eps2))
+        p, _, _ = _squared_length(ax, ay, seg_min)
+        q, _, _ = _squared_length(bx, by, seg_min)
+        phi += k_b * c * c / (p * q)
     return phi
 
 
@@ -126,7 +136,7 @@ def add_internal_forces(x, moments, l0, k_s, k_b, out):
     ``moments: (n_nodes,)`` holds ``M_i`` at every node; the end values are not used.
     """
     n_nodes = x.shape[0]
-    eps2 = (LENGTH_EPS * l0) ** 2
+    seg_min = SEGMENT_MIN * l0
     d_min = CHORD_MIN * l0
     l_min = LEVER_MIN * l0
     for j in range(n_nodes - 1):
@@ -145,13 +155,13 @@ def add_internal_forces(x, moments, l0, k_s, k_b, out):
         by = x[i + 1, 1] - x[i, 1]
         # bending: f_a = dPhi/da, f_b = dPhi/db
         c = ax * by - ay * bx
-        p = ax * ax + ay * ay + eps2
-        q = bx * bx + by * by + eps2
+        p, sig_a, _ = _squared_length(ax, ay, seg_min)
+        q, sig_b, _ = _squared_length(bx, by, seg_min)
         cg = 2.0 * k_b * c / (p * q)
-        fax = cg * (by - c * ax / p)
-        fay = cg * (-bx - c * ay / p)
-        fbx = cg * (-ay - c * bx / q)
-        fby = cg * (ax - c * by / q)
+        fax = cg * (by - c * sig_a * ax / p)
+        fay = cg * (-bx - c * sig_a * ay / p)
+        fbx = cg * (-ay - c * sig_b * bx / q)
+        fby = cg * (ax - c * sig_b * by / q)
         out[i - 1, 0] += fax
         out[i - 1, 1] += fay
         out[i, 0] += fbx - fax
@@ -217,13 +227,12 @@ def add_internal_jacobian(x, moments, l0, k_s, k_b, scale, jac, da, db):
     ``i-1, i, i+1`` with respect to ``a`` and ``b``.
     """
     n_nodes = x.shape[0]
-    eps2 = (LENGTH_EPS * l0) ** 2
+    seg_min = SEGMENT_MIN * l0
     d_min = CHORD_MIN * l0
     l_min = LEVER_MIN * l0
     # stretching, Phi_j = k_s (s - l0)^2 with ds/dd = g d:
     # H = 2 k_s [g^2 d d^T + (s - l0) d(g d)/dd], d(g d)/dd = (I - t t^T)/|d| or I/d_min;
     # dG_{j+1}/dx_{j+1} = -H, dG_{j+1}/dx_j = H, and symmetrically
-    seg_min = SEGMENT_MIN * l0
     for j in range(n_nodes - 1):
         dx = x[j + 1, 0] - x[j, 0]
         dy = x[j + 1, 1] - x[j, 1]
@@ -246,7 +255,7 @@ def add_internal_jacobian(x, moments, l0, k_s, k_b, scale, jac, da, db):
         by = x[i + 1, 1] - x[i, 1]
         da[:] = 0.0
         db[:] = 0.0
-        _bending_hessian(ax, ay, bx, by, eps2, k_b, da, db)
+        _bending_hessian(ax, ay, bx, by, seg_min, k_b, da, db)
         m = moments[i]
         if m != 0.0:
             _moment_jacobian(ax, ay, bx, by, m, d_min, l_min, da, db)
@@ -254,55 +263,60 @@ def add_internal_jacobian(x, moments, l0, k_s, k_b, scale, jac, da, db):
 
 
 @njit(cache=True)
-def _bending_hessian(ax, ay, bx, by, eps2, k_b, da, db):
+def _bending_hessian(ax, ay, bx, by, seg_min, k_b, da, db):
     """Add d(-dPhi_b/dx_r)/da and /db for r = i-1, i, i+1 into ``da, db``.
 
     With ``f = c^2 / (p q)``, ``c = a x b``, ``u = dc/da = (b_y, -b_x)``,
-    ``w = dc/db = (-a_y, a_x)``, ``R = d2c/da db = [[0, 1], [-1, 0]]``::
+    ``w = dc/db = (-a_y, a_x)``, ``R = d2c/da db = [[0, 1], [-1, 0]]``, and ``p = s_a^2``
+    with ``dp/da = 2 sa a``, ``d2p/da2 = 2 sa I + 2 ta a a^T`` (``_squared_length``;
+    ``sa = 1, ta = 0`` for a segment longer than ``seg_min``), likewise ``q`` for ``b``::
 
-        H_aa = 2g [u u^T - (2c/p)(u a^T + a u^T) - (c^2/p) I + (4c^2/p^2) a a^T]
-        H_bb = 2g [w w^T - (2c/q)(w b^T + b w^T) - (c^2/q) I + (4c^2/q^2) b b^T]
-        H_ab = 2g [u w^T - (2c/q) u b^T + c R - (2c/p) a w^T + (2c^2/(pq)) a b^T]
+        H_aa = 2g [u u^T - (2c sa/p)(u a^T + a u^T) - (c^2/p)(sa I + ta a a^T)
+                   + (4 c^2 sa^2/p^2) a a^T]
+        H_bb = (the same with w, b, q, sb, tb)
+        H_ab = 2g [u w^T - (2c sb/q) u b^T + c R - (2c sa/p) a w^T
+                   + (2 c^2 sa sb/(p q)) a b^T]
 
     with ``g = 1/(p q)``. The gradient is (f_a at -x_{i-1}, f_a - f_b at x_i, f_b at x_{i+1}).
     """
     c = ax * by - ay * bx
-    p = ax * ax + ay * ay + eps2
-    q = bx * bx + by * by + eps2
+    p, sa, ta = _squared_length(ax, ay, seg_min)
+    q, sb, tb = _squared_length(bx, by, seg_min)
     g2 = 2.0 * k_b / (p * q)
     a = (ax, ay)
     b = (bx, by)
     u = (by, -bx)
     w = (-ay, ax)
     rot = ((0.0, 1.0), (-1.0, 0.0))
+    cc = c * c
     for m in range(2):
         for n in range(2):
             eye = 1.0 if m == n else 0.0
             haa = g2 * (
                 u[m] * u[n]
-                - (2.0 * c / p) * (u[m] * a[n] + a[m] * u[n])
-                - (c * c / p) * eye
-                + (4.0 * c * c / (p * p)) * a[m] * a[n]
+                - (2.0 * c * sa / p) * (u[m] * a[n] + a[m] * u[n])
+                - (cc / p) * (sa * eye + ta * a[m] * a[n])
+                + (4.0 * cc * sa * sa / (p * p)) * a[m] * a[n]
             )
             hbb = g2 * (
                 w[m] * w[n]
-                - (2.0 * c / q) * (w[m] * b[n] + b[m] * w[n])
-                - (c * c / q) * eye
-                + (4.0 * c * c / (q * q)) * b[m] * b[n]
+                - (2.0 * c * sb / q) * (w[m] * b[n] + b[m] * w[n])
+                - (cc / q) * (sb * eye + tb * b[m] * b[n])
+                + (4.0 * cc * sb * sb / (q * q)) * b[m] * b[n]
             )
             hab = g2 * (
                 u[m] * w[n]
-                - (2.0 * c / q) * u[m] * b[n]
+                - (2.0 * c * sb / q) * u[m] * b[n]
                 + c * rot[m][n]
-                - (2.0 * c / p) * a[m] * w[n]
-                + (2.0 * c * c / (p * q)) * a[m] * b[n]
+                - (2.0 * c * sa / p) * a[m] * w[n]
+                + (2.0 * cc * sa * sb / (p * q)) * a[m] * b[n]
             )
             hba = g2 * (
                 u[n] * w[m]
-                - (2.0 * c / q) * u[n] * b[m]
+                - (2.0 * c * sb / q) * u[n] * b[m]
                 + c * rot[n][m]
-                - (2.0 * c / p) * a[n] * w[m]
-                + (2.0 * c * c / (p * q)) * a[n] * b[m]
+                - (2.0 * c * sa / p) * a[n] * w[m]
+                + (2.0 * cc * sa * sb / (p * q)) * a[n] * b[m]
             )
             # dPhi/dx_{i-1} = -f_a, dPhi/dx_i = f_a - f_b, dPhi/dx_{i+1} = f_b; G = -dPhi
             da[0, m, n] += haa

@@ -25,6 +25,13 @@ def bent_worm(seed: int, noise: float = 0.2) -> np.ndarray:
     return straight_positions(P) + noise * L0 * rng.standard_normal((P.n_nodes, 2))
 
 
+def crushed_worm(seed: int) -> np.ndarray:
+    """A bent worm whose segment 3 is crushed to 3% of its rest length."""
+    x = bent_worm(seed, 0.3)
+    x[4:] += (x[3] + 0.03 * (x[4] - x[3])) - x[4]
+    return x
+
+
 def moments(seed: int) -> np.ndarray:
     m = np.zeros(P.n_nodes)
     m[1:-1] = np.random.default_rng(seed).uniform(-1, 1, P.n_nodes - 2)
@@ -47,16 +54,16 @@ def numerical_jacobian(f, x, h=1e-7):
     return np.array(cols).T
 
 
-@pytest.mark.parametrize("noise", [0.2, 0.9])
+@pytest.mark.parametrize("noise", [0.2, 0.9, "crushed"])
 def test_elastic_force_is_minus_the_energy_gradient(noise):
-    x = bent_worm(1, noise)
+    x = crushed_worm(1) if noise == "crushed" else bent_worm(1, noise)
     numeric = -numerical_jacobian(lambda y: np.array([elastic_energy(y, L0, KS, KB)]), x)
     assert np.allclose(forces(x, np.zeros(P.n_nodes)).ravel(), numeric.ravel(), atol=1e-5)
 
 
-@pytest.mark.parametrize("noise", [0.2, 0.9, 2.0])
+@pytest.mark.parametrize("noise", [0.2, 0.9, 2.0, "crushed"])
 def test_internal_jacobian_matches_finite_differences(noise):
-    x, m = bent_worm(2, noise), moments(3)
+    x, m = crushed_worm(2) if noise == "crushed" else bent_worm(2, noise), moments(3)
     jac = np.zeros((2 * P.n_nodes, 2 * P.n_nodes))
     add_internal_jacobian(x, m, L0, KS, KB, 1.0, jac, np.zeros((3, 2, 2)), np.zeros((3, 2, 2)))
     numeric = numerical_jacobian(lambda y: forces(y, m), x)
