@@ -22,21 +22,24 @@ import gymnasium as gym
 
 __version__ = "0.1.0"
 
-# (id, entry point, default kwargs, max_episode_steps)
-ENV_SPECS: tuple[tuple[str, str, dict, int], ...] = (
-    ("crawl_env/Worm-v0", "crawl_env.envs.worm:WormEnv", {}, 1000),
-    ("crawl_env/WormWave-v0", "crawl_env.envs.worm:WormEnv", {"action_mode": "wave"}, 1000),
-    ("crawl_env/Sheet-v0", "crawl_env.envs.sheet:SheetEnv", {}, 200),
+# (id, entry point, vector entry point or None, default kwargs, max_episode_steps)
+ENV_SPECS: tuple[tuple[str, str, str | None, dict, int], ...] = (
+    ("crawl_env/Worm-v0", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
+     {}, 1000),
+    ("crawl_env/WormWave-v0", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
+     {"action_mode": "wave"}, 1000),
+    ("crawl_env/Sheet-v0", "crawl_env.envs.sheet:SheetEnv", None, {}, 200),
 )
 
 
 def register_envs() -> None:
     """Register every crawl_env id with Gymnasium; calling it again changes nothing."""
-    for env_id, entry_point, kwargs, max_steps in ENV_SPECS:
+    for env_id, entry_point, vector_entry_point, kwargs, max_steps in ENV_SPECS:
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
                 entry_point=entry_point,
+                vector_entry_point=vector_entry_point,
                 kwargs=dict(kwargs),
                 max_episode_steps=max_steps,
             )

@@ -2,19 +2,10 @@
 
 from __future__ import annotations
 
-import math
-
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
-from crawl_env.physics.checks import check_action, check_positive, check_real
-from crawl_env.physics.friction import resolve_friction
-from crawl_env.physics.worm import WormParams, advance, straight_positions
-from crawl_env.physics.worm_features import observe
-
-ACTION_MODES = ("moments", "wave")
-MAX_SPEED = 100.0  # observed centroid speed is clipped to this, body lengths per second
+from crawl_env.envs.worm_batch import WormBatch
 
 
 class WormEnv(gym.Env):
@@ -119,172 +110,56 @@ class WormEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
-    def __init__(
-        self,
-        n_segments: int = 20,
-        length: float = 1.0,
-        stretch_stiffness: float = 1000.0,
-        bend_stiffness: float = 1.0,
-        friction: str = "paper",
-        mu_t: float | None = None,
-        mu_n: float | None = None,
-        max_moment: float = 1.0,
-        dt: float = 0.05,
-        action_mode: str = "moments",
-        omega_max: float | None = None,
-        k_max: float | None = None,
-        reset_noise_scale: float = 1e-3,
-        n_substeps: int = 2,
-        newton_tol: float = 1e-10,
-        render_mode: str | None = None,
-    ):
-        mu_t, mu_n = resolve_friction(friction, mu_t, mu_n)
-        self.params = WormParams(
-            n_segments=n_segments,
-            length=length,
-            stretch_stiffness=stretch_stiffness,
-            bend_stiffness=bend_stiffness,
-            mu_t=mu_t,
-            mu_n=mu_n,
-            dt=dt,
-            n_substeps=n_substeps,
-            newton_tol=newton_tol,
-        )
-        if action_mode not in ACTION_MODES:
-            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
+    def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.max_moment = check_positive("max_moment", max_moment)
-        self.omega_max = check_positive(
-            "omega_max", math.pi / self.params.dt if omega_max is None else omega_max
-        )
-        self.k_max = check_positive(
-            "k_max", math.pi * n_segments / length if k_max is None else k_max
-        )
-        self.reset_noise_scale = check_real(
-            "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * length / n_segments
-        )
-        self.action_mode = action_mode
         self.render_mode = render_mode
-
-        n = self.params.n_segments
-        n_act = n - 1 if action_mode == "moments" else 3
-        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
-        rate = math.pi / self.params.dt
-        high = [math.pi] * (n - 1) + [rate] * (n - 1) + [1.0, 1.0] + [MAX_SPEED] * 2
-        if action_mode == "wave":
-            high += [1.0, 1.0]
-        high = np.array(high, dtype=np.float32)
-        n_obs = high.size
-        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
-
-        nodes = self.params.n_nodes
-        self._x = np.zeros((1, nodes, 2))
-        self._x_new = np.zeros((1, nodes, 2))
-        self._moments = np.zeros((1, nodes))  # per node, ends stay zero
-        self._stats = np.zeros((1, 3), dtype=np.int64)
-        self._angles = np.zeros((1, n - 1))
-        self._centroid = np.zeros((1, 2))
-        self._obs = np.zeros((1, n_obs), dtype=np.float32)
-        self._reward = np.zeros(1)
-        self._arc_interior = self.params.arc_length[1:-1]
-        self._phase = 0.0
+        self._batch = WormBatch(1, **kwargs)
+        self.params = self._batch.params
+        self.action_mode = self._batch.action_mode
+        self.max_moment = self._batch.max_moment
+        self.omega_max = self._batch.omega_max
+        self.k_max = self._batch.k_max
+        self.action_space = self._batch.single_action_space
+        self.observation_space = self._batch.single_observation_space
         self._track: list[np.ndarray] = []  # centroid history, kept when rendering
 
-    # -- state accessors -------------------------------------------------------------
     @property
     def positions(self) -> np.ndarray:
         """A copy of the node positions, ``(n_nodes, 2)``, head first."""
-        return self._x[0].copy()
+        return self._batch.positions[0].copy()
 
     @property
     def centroid(self) -> np.ndarray:
         """A copy of the centroid, ``(2,)``."""
-        return self._centroid[0].copy()
+        return self._batch.centroid[0].copy()
 
-    # -- gymnasium API ---------------------------------------------------------------
+    @property
+    def phase(self) -> float:
+        """The integrated wave phase (wave mode), radians."""
+        return float(self._batch.phase[0])
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        x = straight_positions(self.params)
-        s = self.reset_noise_scale
-        if s > 0:
-            x = x + self.np_random.uniform(-s, s, size=x.shape)
-        self._x[0] = x
-        self._centroid[0] = x.mean(axis=0)
-        self._phase = 0.0
-        observe(
-            self._x,
-            self._angles,
-            self._centroid,
-            self.params.dt,
-            self.params.length,
-            MAX_SPEED,
-            self._obs,
-            self._reward,
-        )
-        n = self.params.n_segments
-        self._obs[0, n - 1 : 2 * n - 2] = 0.0  # no rates and no velocity at rest
-        self._obs[0, 2 * n : 2 * n + 2] = 0.0
-        self._reward[0] = 0.0
+        self._batch.reset(0, self.np_random)
         self._track = [self.centroid] if self.render_mode else []
-        return self._observation(), self._info()
+        return self._batch.obs[0].copy(), self._info()
 
     def step(self, action):
-        a = check_action(action, self.action_space.shape)
-        self._set_moments(a)
-        advance(self.params, self._x, self._moments, self._x_new, self._stats)
-        self._x, self._x_new = self._x_new, self._x
-        observe(
-            self._x,
-            self._angles,
-            self._centroid,
-            self.params.dt,
-            self.params.length,
-            MAX_SPEED,
-            self._obs,
-            self._reward,
-        )
+        self._batch.step(np.asarray(action)[None])
         if self.render_mode:
             self._track.append(self.centroid)
-        return self._observation(), float(self._reward[0]), False, False, self._info()
+        return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
         from crawl_env.render.worm import draw_worm
 
-        return draw_worm(self._x[0], np.asarray(self._track), self.params.length)
-
-    # -- helpers ---------------------------------------------------------------------
-    def _set_moments(self, a: np.ndarray) -> None:
-        """Fill the per-node moments for this interval from a clipped action."""
-        if self.action_mode == "moments":
-            self._moments[0, 1:-1] = self.max_moment * a
-            return
-        amplitude = self.max_moment * 0.5 * (a[0] + 1.0)
-        omega = self.omega_max * 0.5 * (a[1] + 1.0)
-        k = self.k_max * a[2]
-        dt = self.params.dt
-        phase_mid = self._phase + 0.5 * omega * dt
-        self._moments[0, 1:-1] = amplitude * np.sin(phase_mid - k * self._arc_interior)
-        self._phase = (self._phase + omega * dt) % (2.0 * math.pi)
-
-    def _observation(self) -> np.ndarray:
-        if self.action_mode == "wave":
-            self._obs[0, -2] = math.cos(self._phase)
-            self._obs[0, -1] = math.sin(self._phase)
-        return self._obs[0].copy()
+        return draw_worm(self.positions, np.asarray(self._track), self.params.length)
 
     def _info(self) -> dict:
-        c = self._centroid[0]
-        n = self.params.n_segments
         return {
-            "reward_forward": float(self._reward[0]),
-            "x_position": float(c[0]),
-            "x_velocity": float(self._reward[0] / self.params.dt),
-            "centroid": c.copy(),
-            "contact_centroid": c.copy(),
-            "heading": self._obs[0, 2 * n - 2 : 2 * n].astype(np.float64),
-            "newton_iterations": int(self._stats[0, 0]),
-            "substep_halvings": int(self._stats[0, 1]),
+            key: value[0] if value.ndim == 1 else value[0].copy()
+            for key, value in self._batch.info().items()
         }

@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from crawl_env.physics.banded import lu_factor_banded, lu_solve_banded
 from crawl_env.physics.checks import check_int, check_positive, check_real
@@ -47,6 +47,7 @@ BAND = 5  # dof bandwidth: a node couples to two neighbours each side, 2 dofs a 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
 MAX_NEWTON_STEP = 2.0  # in rest lengths; a larger Newton update is treated as divergence
+PARALLEL_MIN_BATCH = 4  # batches at least this large are spread over the CPU cores
 STEP_ROUNDOFF = 1e-13  # in rest lengths; a Newton update this small is at round-off
 
 
@@ -155,7 +156,8 @@ def step(params: WormParams, x: np.ndarray, moments: np.ndarray):
 
 def advance(params: WormParams, x, full_moments, out, stats) -> None:
     """Kernel entry with caller-owned buffers (the envs' hot path); raises on failure."""
-    _advance_batch(
+    kernel = _advance_parallel if x.shape[0] >= PARALLEL_MIN_BATCH else _advance_serial
+    kernel(
         x,
         full_moments,
         params.dt,
@@ -273,11 +275,12 @@ def _sdirk_step(x0, moments, h, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, lu,
 
 
 @njit(cache=True)
-def _advance_batch(
+def _advance_one(
     x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
 ):
-    """One control interval for each worm; ``stats[w] = (iterations, halvings, failed)``."""
-    batch, n_nodes = x.shape[0], x.shape[1]
+    """One control interval of one worm ``x -> out``; ``stats = (iterations, halvings,
+    failed)``. On failure ``out`` is left equal to ``x``."""
+    n_nodes = x.shape[0]
     ndof = 2 * n_nodes
     work = (
         np.empty((n_nodes, 2)),  # residual
@@ -293,37 +296,99 @@ def _advance_batch(
     xn = np.empty((n_nodes, 2))
     h_nominal = dt / n_substeps
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one
-    for w in range(batch):
-        xw = out[w]
-        xw[:] = x[w]
-        iters = 0
-        halvings = 0
-        failed = False
-        for _ in range(n_substeps):
-            pos = 0
-            level = 0
-            while pos < ticks:
-                size = ticks >> level
-                it = _sdirk_step(
-                    xw, moments[w], h_nominal * size / ticks,
-                    l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, lu, piv, work,
-                )
-                if it >= 0:
-                    xw[:] = xn
-                    iters += it
-                    pos += size
-                    if level > 0 and pos % (2 * size) == 0:
-                        level -= 1
-                else:
-                    level += 1
-                    halvings += 1
-                    if level > max_halvings:
-                        failed = True
-                        break
-            if failed:
-                break
+    out[:] = x
+    iters = 0
+    halvings = 0
+    failed = False
+    for _ in range(n_substeps):
+        pos = 0
+        level = 0
+        while pos < ticks:
+            size = ticks >> level
+            it = _sdirk_step(
+                out,
+                moments,
+                h_nominal * size / ticks,
+                l0,
+                k_s,
+                k_b,
+                mu_t,
+                mu_n,
+                tol,
+                max_iter,
+                xn,
+                lu,
+                piv,
+                work,
+            )
+            if it >= 0:
+                out[:] = xn
+                iters += it
+                pos += size
+                if level > 0 and pos % (2 * size) == 0:
+                    level -= 1
+            else:
+                level += 1
+                halvings += 1
+                if level > max_halvings:
+                    failed = True
+                    break
         if failed:
-            xw[:] = x[w]
-        stats[w, 0] = iters
-        stats[w, 1] = halvings
-        stats[w, 2] = 1 if failed else 0
+            break
+    if failed:
+        out[:] = x
+    stats[0] = iters
+    stats[1] = halvings
+    stats[2] = 1 if failed else 0
+
+
+@njit(cache=True)
+def _advance_serial(
+    x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
+):
+    """``_advance_one`` for each worm of the batch, on this thread."""
+    for w in range(x.shape[0]):
+        _advance_one(
+            x[w],
+            moments[w],
+            dt,
+            n_substeps,
+            l0,
+            k_s,
+            k_b,
+            mu_t,
+            mu_n,
+            tol,
+            max_iter,
+            max_halvings,
+            out[w],
+            stats[w],
+        )
+
+
+@njit(cache=True, parallel=True)
+def _advance_parallel(
+    x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
+):
+    """``_advance_one`` for each worm of the batch, the worms spread over the CPU cores.
+
+    Each worm has its own Newton iteration, substep halving and scratch: a worm that needs
+    many halvings delays, but never changes, the others.
+    """
+    for w in prange(x.shape[0]):
+        _advance_one(
+            x[w],
+            moments[w],
+            dt,
+            n_substeps,
+            l0,
+            k_s,
+            k_b,
+            mu_t,
+            mu_n,
+            tol,
+            max_iter,
+            max_halvings,
+            out[w],
+            stats[w],
+        )

@@ -114,9 +114,9 @@ def test_wave_mode_phase_is_continuous_when_the_frequency_changes():
     env = WormEnv(action_mode="wave")
     env.reset(seed=0)
     env.step(np.array([1.0, 0.0, 0.2]))
-    phase = env._phase
+    phase = env.phase
     obs, *_ = env.step(np.array([1.0, -1.0, 0.2]))  # zero frequency: the phase holds
-    assert env._phase == pytest.approx(phase)
+    assert env.phase == pytest.approx(phase)
     assert obs[-2:] == pytest.approx([np.cos(phase), np.sin(phase)], abs=1e-6)
 
 

@@ -1,0 +1,177 @@
+"""A batch of worms with the env-level conventions: action scaling, observation, reward.
+
+Shared by ``WormEnv`` (a batch of one) and the native vector env (a batch of many), so the
+two cannot drift apart. No Gymnasium API here beyond the spaces; the physics is in
+``crawl_env.physics.worm``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+
+from crawl_env.physics.checks import check_action, check_int, check_positive, check_real
+from crawl_env.physics.friction import resolve_friction
+from crawl_env.physics.worm import WormParams, advance, straight_positions
+from crawl_env.physics.worm_features import observe
+
+ACTION_MODES = ("moments", "wave")
+MAX_SPEED = 100.0  # observed centroid speed is clipped to this, body lengths per second
+
+
+class WormBatch:
+    """``num_worms`` worms stepped together; every keyword is a ``WormEnv`` argument.
+
+    Buffers (read them, do not keep references across steps): ``obs: (N, n_obs) float32``,
+    ``reward: (N,)``, ``centroid: (N, 2)``, ``positions: (N, n_nodes, 2)``,
+    ``stats: (N, 3)`` (Newton iterations, substep halvings, failed).
+    """
+
+    def __init__(
+        self,
+        num_worms: int = 1,
+        n_segments: int = 20,
+        length: float = 1.0,
+        stretch_stiffness: float = 1000.0,
+        bend_stiffness: float = 1.0,
+        friction: str = "paper",
+        mu_t: float | None = None,
+        mu_n: float | None = None,
+        max_moment: float = 1.0,
+        dt: float = 0.05,
+        action_mode: str = "moments",
+        omega_max: float | None = None,
+        k_max: float | None = None,
+        reset_noise_scale: float = 1e-3,
+        n_substeps: int = 2,
+        newton_tol: float = 1e-10,
+    ):
+        num = check_int("num_envs", num_worms, 1)
+        mu_t, mu_n = resolve_friction(friction, mu_t, mu_n)
+        self.params = WormParams(
+            n_segments=n_segments,
+            length=length,
+            stretch_stiffness=stretch_stiffness,
+            bend_stiffness=bend_stiffness,
+            mu_t=mu_t,
+            mu_n=mu_n,
+            dt=dt,
+            n_substeps=n_substeps,
+            newton_tol=newton_tol,
+        )
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
+        self.action_mode = action_mode
+        self.max_moment = check_positive("max_moment", max_moment)
+        self.omega_max = check_positive(
+            "omega_max", math.pi / self.params.dt if omega_max is None else omega_max
+        )
+        self.k_max = check_positive(
+            "k_max", math.pi * n_segments / length if k_max is None else k_max
+        )
+        self.reset_noise_scale = check_real(
+            "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * length / n_segments
+        )
+
+        n = self.params.n_segments
+        n_act = n - 1 if action_mode == "moments" else 3
+        self.single_action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        rate = math.pi / self.params.dt
+        high = [math.pi] * (n - 1) + [rate] * (n - 1) + [1.0, 1.0] + [MAX_SPEED] * 2
+        if action_mode == "wave":
+            high += [1.0, 1.0]
+        high = np.array(high, dtype=np.float32)
+        self.single_observation_space = spaces.Box(-high, high, dtype=np.float32)
+
+        nodes = self.params.n_nodes
+        self.num_worms = num
+        self.positions = np.zeros((num, nodes, 2))
+        self._x_new = np.zeros((num, nodes, 2))
+        self._moments = np.zeros((num, nodes))  # per node, ends stay zero
+        self.stats = np.zeros((num, 3), dtype=np.int64)
+        self._angles = np.zeros((num, n - 1))
+        self.centroid = np.zeros((num, 2))
+        self.obs = np.zeros((num, high.size), dtype=np.float32)
+        self.reward = np.zeros(num)
+        self.phase = np.zeros(num)
+        self._arc_interior = self.params.arc_length[1:-1]
+
+    def reset(self, index: int, rng: np.random.Generator) -> None:
+        """Put worm ``index`` at the start state, drawing its reset noise from ``rng``."""
+        x = straight_positions(self.params)
+        s = self.reset_noise_scale
+        if s > 0:
+            x = x + rng.uniform(-s, s, size=x.shape)
+        self.positions[index] = x
+        self.centroid[index] = x.mean(axis=0)
+        self.phase[index] = 0.0
+        row = slice(index, index + 1)
+        observe(
+            self.positions[row],
+            self._angles[row],
+            self.centroid[row],
+            self.params.dt,
+            self.params.length,
+            MAX_SPEED,
+            self.obs[row],
+            self.reward[row],
+        )
+        n = self.params.n_segments
+        self.obs[index, n - 1 : 2 * n - 2] = 0.0  # no rates and no velocity at rest
+        self.obs[index, 2 * n : 2 * n + 2] = 0.0
+        self.reward[index] = 0.0
+        self._write_phase()
+
+    def step(self, actions) -> None:
+        """Advance every worm one control interval under ``actions: (N, n_act)``."""
+        a = check_action(actions, (self.num_worms, *self.single_action_space.shape))
+        self._set_moments(a)
+        advance(self.params, self.positions, self._moments, self._x_new, self.stats)
+        self.positions, self._x_new = self._x_new, self.positions
+        observe(
+            self.positions,
+            self._angles,
+            self.centroid,
+            self.params.dt,
+            self.params.length,
+            MAX_SPEED,
+            self.obs,
+            self.reward,
+        )
+        self._write_phase()
+
+    def info(self) -> dict[str, np.ndarray]:
+        """Per-worm reward terms and diagnostics, each with a leading ``(N,)`` axis."""
+        n = self.params.n_segments
+        return {
+            "reward_forward": self.reward.copy(),
+            "x_position": self.centroid[:, 0].copy(),
+            "x_velocity": self.reward / self.params.dt,
+            "centroid": self.centroid.copy(),
+            "contact_centroid": self.centroid.copy(),
+            "heading": self.obs[:, 2 * n - 2 : 2 * n].astype(np.float64),
+            "newton_iterations": self.stats[:, 0].copy(),
+            "substep_halvings": self.stats[:, 1].copy(),
+        }
+
+    def _set_moments(self, a: np.ndarray) -> None:
+        """Fill the per-node moments for this interval from clipped actions ``(N, n_act)``."""
+        if self.action_mode == "moments":
+            self._moments[:, 1:-1] = self.max_moment * a
+            return
+        amplitude = self.max_moment * 0.5 * (a[:, 0] + 1.0)
+        omega = self.omega_max * 0.5 * (a[:, 1] + 1.0)
+        k = self.k_max * a[:, 2]
+        dt = self.params.dt
+        phase_mid = self.phase + 0.5 * omega * dt
+        self._moments[:, 1:-1] = amplitude[:, None] * np.sin(
+            phase_mid[:, None] - k[:, None] * self._arc_interior[None, :]
+        )
+        self.phase = (self.phase + omega * dt) % (2.0 * math.pi)
+
+    def _write_phase(self) -> None:
+        if self.action_mode == "wave":
+            self.obs[:, -2] = np.cos(self.phase)
+            self.obs[:, -1] = np.sin(self.phase)

@@ -1,0 +1,129 @@
+"""Native batched vector envs: one array computation steps every env of the batch.
+
+``gym.make_vec("crawl_env/Worm-v0", num_envs=N)`` returns a :class:`WormVectorEnv` (the
+ids register it as their ``vector_entry_point``): the worms are stepped together by the
+batched physics kernel, with no Python loop over envs, and the result is the same, to
+round-off, as ``SyncVectorEnv`` over single envs with the same seeds and actions
+(``tests/envs/test_vector.py``). Autoreset is ``SAME_STEP``: when an episode ends, the
+returned observation is the new episode's first, and ``info["final_obs"]`` /
+``info["final_info"]`` hold the last ones, as Gymnasium's ``SyncVectorEnv`` does. The time
+limit (``max_episode_steps``, from the registration) is applied inside.
+
+:class:`SB3VecEnv` presents any such vector env to Stable-Baselines3 as a ``VecEnv``
+(``terminal_observation`` and ``TimeLimit.truncated`` in the infos), so PPO collects its
+rollouts from the batched simulator; ``VecNormalize`` and ``VecMonitor`` stack on top.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from crawl_env.envs.worm_batch import WormBatch
+from crawl_env.physics.checks import check_int
+
+
+class BatchVectorEnv(VectorEnv):
+    """A ``VectorEnv`` over a *batch core*: an object stepping ``N`` bodies at once.
+
+    The core provides ``single_action_space``, ``single_observation_space``,
+    ``reset(index, rng)``, ``step(actions)``, the buffers ``obs (N, ...)`` and
+    ``reward (N,)``, and ``info() -> dict`` of ``(N, ...)`` arrays (see ``WormBatch``).
+    Episodes never terminate; they are truncated after ``max_episode_steps``.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(self, core, max_episode_steps: int | None = None):
+        self.core = core
+        self.num_envs = core.num_worms
+        if max_episode_steps is not None:
+            max_episode_steps = check_int("max_episode_steps", max_episode_steps, 1)
+        self.max_episode_steps = max_episode_steps
+        self.single_action_space = core.single_action_space
+        self.single_observation_space = core.single_observation_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset every env, or those of ``options["reset_mask"]``; env ``i`` is seeded with
+        ``seed + i`` (an int) or ``seed[i]`` (a list), as ``SyncVectorEnv`` does."""
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int or a list of {n} seeds, got {len(seeds)}")
+        mask = np.ones(n, dtype=bool)
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=bool)
+            if mask.shape != (n,):
+                raise ValueError(f"reset_mask must have shape ({n},), got {mask.shape}")
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+            self.core.reset(int(i), self._rngs[i])
+            self._elapsed[i] = 0
+        return self.core.obs.copy(), self._with_masks(self.core.info())
+
+    def step(self, actions):
+        self.core.step(actions)
+        self._elapsed += 1
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        if self.max_episode_steps is None:
+            truncated = np.zeros(self.num_envs, dtype=bool)
+        else:
+            truncated = self._elapsed >= self.max_episode_steps
+        rewards = self.core.reward.copy()
+        info = self.core.info()
+        done = np.flatnonzero(terminated | truncated)
+        if done.size:
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in done:
+                final_obs[i] = self.core.obs[i].copy()
+            final_info = {key: value.copy() for key, value in info.items()}
+            for i in done:
+                self.core.reset(int(i), self._rngs[i])
+                self._elapsed[i] = 0
+            info = self.core.info()
+            mask = np.zeros(self.num_envs, dtype=bool)
+            mask[done] = True
+            info = self._with_masks(info)
+            info["final_obs"], info["_final_obs"] = final_obs, mask
+            info["final_info"] = self._with_masks(final_info, mask)
+            info["_final_info"] = mask.copy()
+        else:
+            info = self._with_masks(info)
+        return self.core.obs.copy(), rewards, terminated, truncated, info
+
+    def _with_masks(self, info: dict, mask: np.ndarray | None = None) -> dict[str, Any]:
+        """Add Gymnasium's ``_key`` masks: every env reports every key (or those of mask)."""
+        mask = np.ones(self.num_envs, dtype=bool) if mask is None else mask
+        out: dict[str, Any] = {}
+        for key, value in info.items():
+            out[key] = value
+            out[f"_{key}"] = mask.copy()
+        return out
+
+
+class WormVectorEnv(BatchVectorEnv):
+    """``num_envs`` worms of ``crawl_env/Worm-v0`` stepped as one batch.
+
+    Accepts every keyword argument of ``WormEnv`` (except ``render_mode``) and
+    ``max_episode_steps``; each env's reset noise comes from its own seeded generator.
+    """
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 1000, **kwargs):
+        if kwargs.pop("render_mode", None) is not None:
+            raise ValueError("render_mode is not supported by the vector env; use gym.make")
+        super().__init__(WormBatch(num_envs, **kwargs), max_episode_steps)
