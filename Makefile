@@ -12,8 +12,11 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 .PHONY: demo test bench clean
+# The main job: PPO on the default worm config (~4 min on 2 cores), then a deterministic
+# evaluation against the best open-loop wave, the solver-refinement check and a GIF.
 demo: $(VENV)/.installed
-	$(PY) -m agents.demo --out out/demo
+	$(VENV)/bin/crawl train configs/worm_ppo.yaml --out runs/demo
+	$(VENV)/bin/crawl eval "$$(ls -td runs/demo/*/ | head -n 1)" --verify --video
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -q

@@ -14,7 +14,6 @@ import csv
 import math
 from pathlib import Path
 
-
 from agents.gaits import rollout_wave
 
 OMEGAS = tuple(math.pi * w for w in (0.25, 0.5, 1, 2, 3, 4, 6, 8, 10, 12, 16))

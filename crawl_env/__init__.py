@@ -28,7 +28,8 @@ ENV_SPECS: tuple[tuple[str, str, str | None, dict, int], ...] = (
      {}, 1000),
     ("crawl_env/WormWave-v0", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
      {"action_mode": "wave"}, 1000),
-    ("crawl_env/Sheet-v0", "crawl_env.envs.sheet:SheetEnv", None, {}, 200),
+    ("crawl_env/Sheet-v0", "crawl_env.envs.sheet:SheetEnv", "crawl_env.vector:SheetVectorEnv",
+     {}, 200),
 )
 
 

@@ -1,11 +1,13 @@
 """Native batched vector envs: one array computation steps every env of the batch.
 
-``gym.make_vec("crawl_env/Worm-v0", num_envs=N)`` returns a :class:`WormVectorEnv` (the
-ids register it as their ``vector_entry_point``): the worms are stepped together by the
-batched physics kernel, with no Python loop over envs, and the result is the same, to
-round-off, as ``SyncVectorEnv`` over single envs with the same seeds and actions
-(``tests/envs/test_vector.py``). Autoreset is ``SAME_STEP``: when an episode ends, the
-returned observation is the new episode's first, and ``info["final_obs"]`` /
+``gym.make_vec("crawl_env/Worm-v0", num_envs=N)`` returns a :class:`WormVectorEnv`, and
+``gym.make_vec("crawl_env/Sheet-v0", num_envs=N)`` a :class:`SheetVectorEnv` (the ids
+register them as their ``vector_entry_point``): the worms, or the sheets, are stepped
+together by the batched physics kernel (``advance`` for the worm, ``Sheet.step_batch`` for
+the sheet: shared stiffness, per-sheet friction), with no Python loop over envs, and the
+result is the same, to round-off, as ``SyncVectorEnv`` over single envs with the same seeds
+and actions (``tests/envs/test_vector.py``). Autoreset is ``SAME_STEP``: when an episode
+ends, the returned observation is the new episode's first, and ``info["final_obs"]`` /
 ``info["final_info"]`` hold the last ones, as Gymnasium's ``SyncVectorEnv`` does. The time
 limit (``max_episode_steps``, from the registration) is applied inside.
 
@@ -23,6 +25,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from crawl_env.envs.sheet_batch import SheetBatch
 from crawl_env.envs.worm_batch import WormBatch
 from crawl_env.physics.checks import check_int
 
@@ -32,8 +35,9 @@ class BatchVectorEnv(VectorEnv):
 
     The core provides ``single_action_space``, ``single_observation_space``,
     ``reset(index, rng)``, ``step(actions)``, the buffers ``obs (N, ...)`` and
-    ``reward (N,)``, and ``info() -> dict`` of ``(N, ...)`` arrays (see ``WormBatch``).
-    Episodes never terminate; they are truncated after ``max_episode_steps``.
+    ``reward (N,)``, and ``info() -> dict`` of ``(N, ...)`` arrays (see ``WormBatch`` and
+    ``SheetBatch``); ``num_worms`` is the batch size, whatever the body. Episodes never
+    terminate; they are truncated after ``max_episode_steps``.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -127,3 +131,19 @@ class WormVectorEnv(BatchVectorEnv):
         if kwargs.pop("render_mode", None) is not None:
             raise ValueError("render_mode is not supported by the vector env; use gym.make")
         super().__init__(WormBatch(num_envs, **kwargs), max_episode_steps)
+
+
+class SheetVectorEnv(BatchVectorEnv):
+    """``num_envs`` sheets of ``crawl_env/Sheet-v0`` stepped as one batch.
+
+    Accepts every keyword argument of ``SheetEnv`` (except ``render_mode``) and
+    ``max_episode_steps``; each env's reset noise comes from its own seeded generator. All
+    sheets share one stiffness matrix; each step is one ``Sheet.step_batch`` call, which
+    refactors the system only for a sheet whose band friction differs from the previous
+    sheet's.
+    """
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 200, **kwargs):
+        if kwargs.pop("render_mode", None) is not None:
+            raise ValueError("render_mode is not supported by the vector env; use gym.make")
+        super().__init__(SheetBatch(num_envs, **kwargs), max_episode_steps)

@@ -4,13 +4,9 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
-from crawl_env.physics.checks import check_action, check_real
-from crawl_env.physics.sheet import Sheet, SheetParams
+from crawl_env.envs.sheet_batch import SheetBatch
 from crawl_env.render.sheet import render_sheet
-
-UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
 
 
 class SheetEnv(gym.Env):
@@ -115,93 +111,53 @@ class SheetEnv(gym.Env):
         ctrl_cost_weight: float = 0.0,
         render_mode: str | None = None,
     ):
-        self.params = SheetParams(
-            nx=nx, ny=ny, n_bands=n_bands, length=length, youngs_modulus=youngs_modulus,
-            poisson_ratio=poisson_ratio, mu=mu, dt=dt, max_contraction=max_contraction,
-            min_friction=min_friction,
-        )
-        if not isinstance(friction_control, (bool, np.bool_)):
-            raise ValueError(f"friction_control must be True or False, got {friction_control!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.friction_control = bool(friction_control)
-        self.reset_noise_scale = check_real("reset_noise_scale", reset_noise_scale, low=0.0)
-        self.ctrl_cost_weight = check_real("ctrl_cost_weight", ctrl_cost_weight, low=0.0)
+        self._batch = SheetBatch(
+            1, nx=nx, ny=ny, n_bands=n_bands, length=length, youngs_modulus=youngs_modulus,
+            poisson_ratio=poisson_ratio, mu=mu, max_contraction=max_contraction,
+            friction_control=friction_control, min_friction=min_friction, dt=dt,
+            reset_noise_scale=reset_noise_scale, ctrl_cost_weight=ctrl_cost_weight,
+        )
         self.render_mode = render_mode
-        self.sheet = Sheet(self.params)
-        n_actions = 2 * n_bands if self.friction_control else n_bands
-        self.action_space = spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
-        self.observation_space = self._observation_box()
-        self._u = np.zeros(self.sheet.n_dofs)
-        self._contraction = np.zeros(n_bands)
-        self._friction = np.ones(n_bands)
-        self._velocity = np.zeros(2)
-        self._measure()
-
-    def _observation_box(self) -> spaces.Box:
-        """Bounds of the table in the docstring; ``UNBOUNDED`` stands in for infinity."""
-        n_bands, p = self.params.n_bands, self.params
-        low = np.concatenate([np.full(2 * n_bands, -UNBOUNDED), np.zeros(2 * n_bands),
-                              np.full(2, -UNBOUNDED), np.full(2, -2.0)])
-        high = np.concatenate([np.full(2 * n_bands, UNBOUNDED), np.full(n_bands, p.max_contraction),
-                               np.ones(n_bands), np.full(2, UNBOUNDED), np.full(2, 2.0)])
-        return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        self.params = self._batch.params
+        self.sheet = self._batch.sheet
+        self.friction_control = self._batch.friction_control
+        self.reset_noise_scale = self._batch.reset_noise_scale
+        self.ctrl_cost_weight = self._batch.ctrl_cost_weight
+        self.action_space = self._batch.single_action_space
+        self.observation_space = self._batch.single_observation_space
 
     @property
     def positions(self) -> np.ndarray:
         """A copy of the deformed nodal positions ``(n_nodes, 2)``."""
-        return self.sheet.positions(self._u)
+        return self.sheet.positions(self._batch.u[0])
 
-    def _measure(self) -> None:
-        """Update the band strains ``(2 n_bands,)`` and both centroids ``(2,)`` from ``u``."""
-        self._strains, self._centroid, self._contact_centroid = self.sheet.measure(
-            self._u, self._friction
-        )
-
-    def _obs(self) -> np.ndarray:
-        offset = (self._contact_centroid - self._centroid) / self.params.length
-        return np.concatenate(
-            [self._strains, self._contraction, self._friction, self._velocity, offset]
-        ).astype(np.float32)
+    @property
+    def centroid(self) -> np.ndarray:
+        """A copy of the body centroid, ``(2,)``."""
+        return self._batch.centroid[0].copy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        noise = self.reset_noise_scale * self.params.length
-        self._u = self.np_random.uniform(-noise, noise, self.sheet.n_dofs)
-        self._contraction = np.zeros(self.params.n_bands)
-        self._friction = np.ones(self.params.n_bands)
-        self._velocity = np.zeros(2)
-        self._measure()
-        return self._obs(), {}
+        self._batch.reset(0, self.np_random)
+        return self._batch.obs[0].copy(), self._info()
 
     def step(self, action):
-        a = check_action(action, self.action_space.shape)
-        p, n_bands = self.params, self.params.n_bands
-        self._contraction = p.max_contraction * 0.5 * (a[:n_bands] + 1.0)
-        if self.friction_control:
-            self._friction = p.min_friction + (1.0 - p.min_friction) * 0.5 * (a[n_bands:] + 1.0)
-        before = self._centroid
-        self._u = self.sheet.step(self._u, self._contraction, self._friction)
-        self._measure()
-        after = self._centroid
-        self._velocity = (after - before) / (p.length * p.dt)
-        reward_forward = (after[0] - before[0]) / p.length
-        reward_ctrl = -self.ctrl_cost_weight * float(a @ a)
-        info = {
-            "centroid": after.copy(),
-            "contact_centroid": self._contact_centroid.copy(),
-            "x_position": after[0],
-            "x_velocity": self._velocity[0],
-            "reward_forward": reward_forward,
-            "reward_ctrl": reward_ctrl,
-        }
-        return self._obs(), reward_forward + reward_ctrl, False, False, info
+        self._batch.step(np.asarray(action)[None])
+        return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        mesh = self.sheet.mesh
+        mesh, batch = self.sheet.mesh, self._batch
         return render_sheet(
-            self.positions, mesh.triangles, mesh.element_band, self._contraction,
-            self._friction, self.params.max_contraction, self.params.length,
+            self.positions, mesh.triangles, mesh.element_band, batch.contraction[0],
+            batch.friction[0], self.params.max_contraction, self.params.length,
         )
+
+    def _info(self) -> dict:
+        return {
+            key: value[0] if value.ndim == 1 else value[0].copy()
+            for key, value in self._batch.info().items()
+        }

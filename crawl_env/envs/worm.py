@@ -100,7 +100,7 @@ class WormEnv(gym.Env):
     | omega_max           | pi / dt     | wave mode: top frequency (the Nyquist limit of dt)    |
     | k_max               | pi n / L    | wave mode: top wave number (the grid's Nyquist limit) |
     | reset_noise_scale   | 0.001       | reset noise, body lengths                             |
-    | n_substeps          | 2           | SDIRK2 steps per interval (refine to check accuracy)  |
+    | n_substeps          | 4           | SDIRK2 steps per interval (refine to check accuracy)  |
     | newton_tol          | 1e-10       | Newton residual tolerance (relative)                  |
     | render_mode         | None        | ``"rgb_array"``                                       |
 

@@ -45,7 +45,7 @@ class WormBatch:
         omega_max: float | None = None,
         k_max: float | None = None,
         reset_noise_scale: float = 1e-3,
-        n_substeps: int = 2,
+        n_substeps: int = 4,
         newton_tol: float = 1e-10,
     ):
         num = check_int("num_envs", num_worms, 1)

@@ -66,7 +66,7 @@ class WormParams:
     mu_t: float = 0.1  # tangential friction per node
     mu_n: float = 1.0  # normal friction per node
     dt: float = 0.05  # control interval
-    n_substeps: int = 2  # SDIRK2 steps per control interval
+    n_substeps: int = 4  # SDIRK2 steps per control interval
     newton_tol: float = 1e-10  # relative residual tolerance (see module docstring)
     max_newton_iter: int = 40
     max_halvings: int = 20

@@ -64,6 +64,19 @@ def test_centroids_are_still_under_isotropic_friction_in_a_batch():
     assert np.abs(env.unwrapped.core.centroid - start).max() < 1e-12
 
 
+def test_sheet_returns_are_zero_under_fixed_friction_in_a_batch():
+    env = gym.make_vec("crawl_env/Sheet-v0", num_envs=8, friction_control=False)
+    _, info = env.reset(seed=0)
+    start = info["contact_centroid"].copy()
+    total = np.zeros(8)
+    for a in actions_for(env.action_space, 150):
+        _, reward, _, truncated, info = env.step(a)
+        total += reward
+        assert not truncated.any()
+    assert np.abs(total).max() < 1e-12
+    assert np.abs(info["contact_centroid"] - start).max() < 1e-12
+
+
 def test_one_hard_env_does_not_change_the_others():
     """Env 0 is driven into folded shapes (many substep halvings); env 1 must step exactly
     as it does alone."""

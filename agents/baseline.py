@@ -1,0 +1,149 @@
+"""Open-loop baseline: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
+
+The amplitude is ``max_moment`` (the largest moment an action can ask for). The default grid
+spans the frequencies a control interval can represent, ``(0, pi/dt]`` (Nyquist), and the
+wave numbers of the env's wave mode, ``[-pi n/L, pi n/L]``. ``best_gait`` is a cheap coarse
+grid plus a local refinement, used by ``crawl train`` (written to the run dir) and by
+``crawl eval`` when a run dir has no ``baseline.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from agents.gaits import rollout_wave
+
+
+def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
+    """``(amplitude, omega_max, k_max)`` of the wave for a Worm env configured by kwargs."""
+    dt = env_kwargs.get("dt", 0.05)
+    n_segments = env_kwargs.get("n_segments", 20)
+    length = env_kwargs.get("length", 1.0)
+    omega_max = env_kwargs.get("omega_max") or math.pi / dt
+    k_max = env_kwargs.get("k_max") or math.pi * n_segments / length
+    return env_kwargs.get("max_moment", 1.0), omega_max, k_max
+
+
+def default_grid(env_kwargs: dict, n_omegas: int = 20, n_ks: int = 49) -> tuple[list, list]:
+    """Frequencies ``omega_max/n .. omega_max`` and wave numbers ``-k_max .. k_max``."""
+    _, omega_max, k_max = wave_limits(env_kwargs)
+    omegas = np.linspace(omega_max / n_omegas, omega_max, n_omegas)
+    ks = np.linspace(-k_max, k_max, n_ks)
+    return omegas.tolist(), ks.tolist()
+
+
+def grid_search(omegas, ks, seconds: float = 6.0, env_kwargs: dict | None = None) -> list[dict]:
+    """Roll out every ``(omega, k)``; rows of ``omega, k, displacement, speed`` (L, L/s)."""
+    env_kwargs = env_kwargs or {}
+    amplitude, _, _ = wave_limits(env_kwargs)
+    rows = []
+    for omega in omegas:
+        for k in ks:
+            result = rollout_wave(amplitude, omega, k, seconds, env_kwargs)
+            rows.append(
+                {
+                    "omega": float(omega),
+                    "k": float(k),
+                    "displacement": result["displacement"],
+                    "speed": result["speed"],
+                }
+            )
+    return rows
+
+
+def best_row(rows: list[dict]) -> dict:
+    """The fastest gait of a grid, with ``on_edge`` telling whether it sits on the boundary."""
+    best = max(rows, key=lambda row: row["speed"])
+    omegas = sorted({row["omega"] for row in rows})
+    ks = sorted({row["k"] for row in rows})
+    on_edge = best["omega"] in (omegas[0], omegas[-1]) or best["k"] in (ks[0], ks[-1])
+    return {**best, "on_edge": bool(on_edge and len(omegas) > 1 and len(ks) > 1)}
+
+
+def refine(best: dict, omegas, ks, seconds: float, env_kwargs: dict, n: int = 5) -> dict:
+    """Best of an ``n x n`` grid spanning one grid cell around ``best`` (within the limits)."""
+    _, omega_max, k_max = wave_limits(env_kwargs)
+    d_omega = omegas[1] - omegas[0] if len(omegas) > 1 else 0.0
+    d_k = ks[1] - ks[0] if len(ks) > 1 else 0.0
+    offsets = np.linspace(-0.5, 0.5, n)
+    fine_omegas = np.unique(np.clip(best["omega"] + d_omega * offsets, 1e-3, omega_max))
+    fine_ks = np.unique(np.clip(best["k"] + d_k * offsets, -k_max, k_max))
+    fine = grid_search(fine_omegas, fine_ks, seconds, env_kwargs)
+    return {**max(fine, key=lambda row: row["speed"]), "seconds": seconds}
+
+
+def best_gait(env_kwargs: dict | None = None, seconds: float = 6.0) -> dict:
+    """Coarse grid (10 x 25) then a 5 x 5 refinement around its best; a few seconds."""
+    env_kwargs = env_kwargs or {}
+    omegas, ks = default_grid(env_kwargs, n_omegas=10, n_ks=25)
+    coarse = best_row(grid_search(omegas, ks, seconds, env_kwargs))
+    return refine(coarse, omegas, ks, seconds, env_kwargs)
+
+
+def speed_over(gait: dict, seconds: float, env_kwargs: dict | None = None) -> float:
+    """Mean speed (L/s) of a gait ``{omega, k}`` over ``seconds`` from the straight start."""
+    env_kwargs = env_kwargs or {}
+    amplitude, _, _ = wave_limits(env_kwargs)
+    return rollout_wave(amplitude, gait["omega"], gait["k"], seconds, env_kwargs)["speed"]
+
+
+def load_or_compute_best(run_dir: Path | None, env_kwargs: dict) -> dict:
+    """Read ``run_dir/baseline.json`` if it exists, otherwise compute (and store) it."""
+    path = run_dir / "baseline.json" if run_dir is not None else None
+    if path is not None and path.exists():
+        return json.loads(path.read_text())
+    gait = best_gait(env_kwargs)
+    if path is not None:
+        path.write_text(json.dumps(gait, indent=2))
+    return gait
+
+
+def write_heatmap(rows: list[dict], path: Path, best: dict) -> None:
+    """Save a speed heatmap over (k, omega) with the best gait marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    omegas = sorted({row["omega"] for row in rows})
+    ks = sorted({row["k"] for row in rows})
+    speed = np.full((len(omegas), len(ks)), np.nan)
+    for row in rows:
+        speed[omegas.index(row["omega"]), ks.index(row["k"])] = row["speed"]
+    limit = np.nanmax(np.abs(speed))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    image = ax.pcolormesh(
+        ks, omegas, speed, shading="nearest", cmap="RdBu_r", vmin=-limit, vmax=limit
+    )
+    fig.colorbar(image, ax=ax, label="speed (body lengths / s)")
+    ax.plot(best["k"], best["omega"], "k*", markersize=12)
+    ax.set_xlabel("wave number k (rad / L)")
+    ax.set_ylabel("angular frequency omega (rad / s)")
+    ax.set_title(f"best {best['speed']:.3f} L/s at omega={best['omega']:.2f}, k={best['k']:.2f}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run_worm_wave(omegas, ks, seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline worm-wave`` job: CSV + PNG heatmap + best gait JSON in ``out``.
+
+    The JSON holds the best grid point, whether it lies on the grid's edge, and ``refined``:
+    the best of a finer 5 x 5 grid one cell wide around it.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    rows = grid_search(omegas, ks, seconds, env_kwargs)
+    with open(out / "worm_wave_grid.csv", "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    best = {**best_row(rows), "seconds": seconds, "env_kwargs": env_kwargs or {}}
+    best["refined"] = refine(best, sorted(set(omegas)), sorted(set(ks)), seconds, env_kwargs or {})
+    (out / "worm_wave_best.json").write_text(json.dumps(best, indent=2))
+    write_heatmap(rows, out / "worm_wave_grid.png", best)
+    return best

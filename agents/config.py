@@ -1,0 +1,180 @@
+"""Experiment configuration: dataclasses with one docstring per field, loaded from YAML.
+
+YAML holds values only. Loading is strict: an unknown key or a value of the wrong type is an
+error naming the key. YAML 1.1 reads ``6e-4`` (no dot) as a string, so numbers are coerced
+by the dataclass field type.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import yaml
+
+import crawl_env  # noqa: F401  (registers the ids)
+
+
+@dataclass
+class PPOConfig:
+    """Stable-Baselines3 PPO hyperparameters (passed to ``PPO(...)`` by name)."""
+
+    learning_rate: float = 3e-4
+    """Adam step size (constant)."""
+    n_steps: int = 256
+    """Rollout length per environment; one update sees ``n_steps * n_envs`` transitions."""
+    batch_size: int = 256
+    """Minibatch size; should divide ``n_steps * n_envs``."""
+    n_epochs: int = 10
+    """Passes over each rollout."""
+    gamma: float = 0.99
+    """Discount factor."""
+    gae_lambda: float = 0.95
+    """GAE bias/variance trade-off."""
+    clip_range: float = 0.2
+    """PPO policy clip range."""
+    ent_coef: float = 0.0
+    """Entropy bonus coefficient."""
+    vf_coef: float = 0.5
+    """Value loss coefficient."""
+    max_grad_norm: float = 0.5
+    """Gradient norm clip."""
+    use_sde: bool = False
+    """State-dependent exploration noise."""
+    log_std_init: float = 0.0
+    """Initial log standard deviation of the Gaussian policy."""
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    """Hidden layer sizes, shared by the separate policy and value networks."""
+
+
+VECTORIZATIONS = ("native", "dummy", "subprocess")
+
+
+@dataclass
+class ExperimentConfig:
+    """One training run: environment, vectorisation, PPO, budget and evaluation."""
+
+    env_id: str = "crawl_env/Worm-v0"
+    """A registered Gymnasium id."""
+    env_kwargs: dict = field(default_factory=dict)
+    """Keyword arguments for ``gym.make(env_id, **env_kwargs)``."""
+    n_envs: int = 8
+    """Parallel environments."""
+    vectorization: str = "native"
+    """How the ``n_envs`` envs are stepped: ``native`` (crawl_env's batched vector env via
+    ``agents.vec_env.SB3VecEnv``, for ids with a ``vector_entry_point``), ``dummy`` (SB3's
+    DummyVecEnv over single envs) or ``subprocess`` (SubprocVecEnv, one process per env)."""
+    normalize_obs: bool = True
+    """VecNormalize running mean/std on observations."""
+    normalize_reward: bool = True
+    """VecNormalize scaling of rewards by the running return std."""
+    total_timesteps: int = 200_000
+    """Environment steps summed over all envs."""
+    eval_freq: int = 20_000
+    """Evaluate every this many total timesteps (0 disables periodic evaluation)."""
+    checkpoint_freq: int = 50_000
+    """Save model + VecNormalize stats every this many total timesteps (0 disables)."""
+    eval_episodes: int = 2
+    """Deterministic episodes per evaluation."""
+    seed: int = 0
+    """Seed for PPO, the envs and evaluation."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """PPO hyperparameters."""
+
+    def __post_init__(self) -> None:
+        if self.env_id not in gym.registry:
+            known = ", ".join(sorted(k for k in gym.registry if k.startswith("crawl_env/")))
+            raise ValueError(f"env_id {self.env_id!r} is not registered; known: {known}")
+        if self.vectorization not in VECTORIZATIONS:
+            raise ValueError(
+                f"vectorization must be one of {VECTORIZATIONS}, got {self.vectorization!r}"
+            )
+        if self.vectorization == "native" and not gym.spec(self.env_id).vector_entry_point:
+            raise ValueError(
+                f"vectorization 'native' needs a vector_entry_point, which {self.env_id} lacks;"
+                " use 'dummy' or 'subprocess'"
+            )
+        for name in ("n_envs", "total_timesteps", "eval_episodes"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("eval_freq", "checkpoint_freq"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+
+
+def _coerce(key: str, value, annotation):
+    """Return ``value`` as ``annotation`` (float, int, bool, str, dict, list[int]) or raise."""
+    origin = typing.get_origin(annotation)
+    if origin is list:
+        (item_type,) = typing.get_args(annotation)
+        if not isinstance(value, list):
+            raise TypeError(f"{key} must be a list, got {value!r}")
+        return [_coerce(f"{key}[{i}]", v, item_type) for i, v in enumerate(value)]
+    if annotation is dict:
+        if not isinstance(value, dict):
+            raise TypeError(f"{key} must be a mapping, got {value!r}")
+        return dict(value)
+    if annotation is bool:
+        if not isinstance(value, bool):
+            raise TypeError(f"{key} must be true or false, got {value!r}")
+        return value
+    if annotation in (int, float):
+        if isinstance(value, bool):
+            raise TypeError(f"{key} must be a number, got {value!r}")
+        try:
+            number = float(value) if isinstance(value, str) else value
+        except ValueError:
+            raise TypeError(f"{key} must be a number, got {value!r}") from None
+        if not isinstance(number, (int, float)):
+            raise TypeError(f"{key} must be a number, got {value!r}")
+        if annotation is int:
+            if not float(number).is_integer():
+                raise TypeError(f"{key} must be an integer, got {value!r}")
+            return int(number)
+        return float(number)
+    if annotation is str:
+        if not isinstance(value, str):
+            raise TypeError(f"{key} must be a string, got {value!r}")
+        return value
+    raise TypeError(f"{key}: unsupported field type {annotation!r}")
+
+
+def _build(cls, data: dict, prefix: str = ""):
+    """Instantiate dataclass ``cls`` from a mapping, recursing into nested dataclasses."""
+    if not isinstance(data, dict):
+        raise TypeError(f"{prefix or 'config'} must be a mapping, got {data!r}")
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        key = f"{prefix}{unknown[0]}"
+        raise ValueError(f"unknown config key {key!r}; allowed here: {', '.join(sorted(names))}")
+    values = {}
+    for name, value in data.items():
+        annotation = hints[name]
+        if dataclasses.is_dataclass(annotation):
+            values[name] = _build(annotation, value, prefix=f"{prefix}{name}.")
+        else:
+            values[name] = _coerce(f"{prefix}{name}", value, annotation)
+    return cls(**values)
+
+
+def config_from_dict(data: dict) -> ExperimentConfig:
+    """Build a validated ``ExperimentConfig`` from a (YAML-loaded) mapping."""
+    return _build(ExperimentConfig, data)
+
+
+def load_config(path: str | Path) -> ExperimentConfig:
+    """Read a YAML experiment file; missing keys take the dataclass defaults."""
+    with open(path) as stream:
+        data = yaml.safe_load(stream) or {}
+    return config_from_dict(data)
+
+
+def save_config(cfg: ExperimentConfig, path: str | Path) -> None:
+    """Write the fully resolved config as YAML (loads back to an equal config)."""
+    with open(path, "w") as stream:
+        yaml.safe_dump(dataclasses.asdict(cfg), stream, sort_keys=False)

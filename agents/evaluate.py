@@ -1,0 +1,222 @@
+"""Evaluate a trained policy: deterministic episodes, plots, GIF and a solver-accuracy check.
+
+Speeds are in body lengths per second: ``displacement / (steps * dt)``. Every number is printed
+next to the best open-loop travelling wave (``agents.baseline``) run for the same duration.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from agents import baseline
+from agents.config import ExperimentConfig, load_config
+
+SNAPSHOT_EVERY = 100  # steps between body snapshots in the track plot
+GIF_FRAMES = 200  # one frame per control step for the first 200 steps (10 s at dt=0.05)
+
+
+def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: int) -> dict:
+    """One deterministic episode; returns actions ``(steps, n_act)``, displacement, speed.
+
+    ``obs_normalizer`` (frozen VecNormalize stats, or None) maps raw observations to the
+    policy's input. ``snapshots`` are node positions ``(m, n_nodes, 2)`` every
+    ``SNAPSHOT_EVERY`` steps; ``frames`` are rgb arrays when ``env`` renders.
+    """
+    obs, _ = env.reset(seed=seed)
+    unwrapped = env.unwrapped
+    start_x = unwrapped.centroid[0]
+    actions, track, snapshots, frames = [], [unwrapped.centroid], [unwrapped.positions], []
+    done = False
+    while not done:
+        policy_obs = obs_normalizer.normalize_obs(obs) if obs_normalizer is not None else obs
+        action, _ = model.predict(policy_obs, deterministic=True)
+        actions.append(action)
+        obs, _, terminated, truncated, _ = env.step(action)
+        done = terminated or truncated
+        track.append(unwrapped.centroid)
+        if len(actions) % SNAPSHOT_EVERY == 0:
+            snapshots.append(unwrapped.positions)
+        if env.render_mode == "rgb_array" and len(actions) <= GIF_FRAMES:
+            frames.append(env.render())
+    return {
+        **episode_stats(unwrapped, start_x, len(actions)),
+        "actions": np.asarray(actions),
+        "track": np.asarray(track),
+        "snapshots": np.asarray(snapshots),
+        "frames": frames,
+    }
+
+
+def episode_stats(unwrapped, start_x: float, steps: int) -> dict:
+    """Displacement along +x (body lengths) and mean speed (L/s) since ``start_x``."""
+    displacement = (unwrapped.centroid[0] - start_x) / unwrapped.params.length
+    return {
+        "displacement": float(displacement),
+        "speed": float(displacement / (steps * unwrapped.params.dt)),
+        "steps": steps,
+    }
+
+
+def replay(actions: np.ndarray, cfg: ExperimentConfig, seed: int, env_kwargs: dict) -> dict:
+    """Apply a recorded action sequence open loop in a fresh env built with ``env_kwargs``."""
+    env = gym.make(cfg.env_id, **env_kwargs)
+    env.reset(seed=seed)
+    start_x = env.unwrapped.centroid[0]
+    for action in actions:
+        env.step(action)
+    return episode_stats(env.unwrapped, start_x, len(actions))
+
+
+def refined_kwargs(cfg: ExperimentConfig) -> dict:
+    """The config's env kwargs with 4x the SDIRK substeps and a 100x tighter Newton tolerance."""
+    defaults = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped.params
+    return {
+        **cfg.env_kwargs,
+        "n_substeps": 4 * defaults.n_substeps,
+        "newton_tol": defaults.newton_tol / 100.0,
+    }
+
+
+def evaluate_policy(
+    model, obs_normalizer, cfg: ExperimentConfig, episodes: int, seed: int, render: bool = False
+) -> dict:
+    """Run ``episodes`` deterministic episodes (seeds ``seed, seed+1, ...``); summary + episodes."""
+    env = gym.make(cfg.env_id, render_mode="rgb_array" if render else None, **cfg.env_kwargs)
+    results = [run_episode(model, obs_normalizer, env, seed + i) for i in range(episodes)]
+    displacement = np.array([r["displacement"] for r in results])
+    speed = np.array([r["speed"] for r in results])
+    summary = {
+        "mean_displacement": float(displacement.mean()),
+        "std_displacement": float(displacement.std()),
+        "mean_speed": float(speed.mean()),
+        "std_speed": float(speed.std()),
+        "episode_steps": results[0]["steps"],
+        "episode_seconds": results[0]["steps"] * env.unwrapped.params.dt,
+    }
+    return {"summary": summary, "episodes": results}
+
+
+def load_run(path: Path) -> tuple[PPO, VecNormalize | None, ExperimentConfig, Path]:
+    """Load ``model.zip``, ``vecnormalize.pkl`` (if any) and ``config.yaml`` of a run."""
+    run_dir = path if path.is_dir() else path.parent
+    model_path = path / "model.zip" if path.is_dir() else path
+    config_path = run_dir / "config.yaml"
+    if not model_path.exists():
+        raise FileNotFoundError(f"no model at {model_path}; pass a run dir or a model .zip")
+    if not config_path.exists():
+        raise FileNotFoundError(f"no config.yaml next to the model in {run_dir}")
+    cfg = load_config(config_path)
+    model = PPO.load(model_path, device="cpu")
+    stats_path = run_dir / "vecnormalize.pkl"
+    obs_normalizer = None
+    if stats_path.exists():
+        venv = DummyVecEnv([lambda: gym.make(cfg.env_id, **cfg.env_kwargs)])
+        obs_normalizer = VecNormalize.load(str(stats_path), venv)
+        obs_normalizer.training = False
+    return model, obs_normalizer, cfg, run_dir
+
+
+def plot_track(episode: dict, path: Path, title: str) -> None:
+    """PNG: the whole centroid track with body snapshots (head dots), and, at true aspect
+    ratio, the final body over the last two body lengths of the track."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (whole, zoom) = plt.subplots(2, 1, figsize=(8, 6), height_ratios=(1, 1.4))
+    track, snapshots = episode["track"], episode["snapshots"]
+    for ax in (whole, zoom):
+        ax.plot(track[:, 0], track[:, 1], "-", color="tab:green", lw=1, label="centroid")
+        for i, x in enumerate(snapshots):
+            shade = 0.3 + 0.7 * i / max(1, len(snapshots) - 1)
+            ax.plot(x[:, 0], x[:, 1], "-", color=(0.2, 0.4, 0.7, shade), lw=2)
+            ax.plot(x[0, 0], x[0, 1], "o", color=(0.8, 0.2, 0.2, shade), ms=4)
+        ax.set_xlabel("x (L)")
+        ax.set_ylabel("y (L)")
+    whole.set_title(f"{title} (head dots red, y exaggerated)")
+    whole.legend(loc="best")
+    end = snapshots[-1].mean(axis=0)
+    zoom.set_xlim(end[0] - 2.0, end[0] + 1.0)
+    zoom.set_ylim(end[1] - 0.75, end[1] + 0.75)
+    zoom.set_aspect("equal")
+    zoom.set_title("final body, true aspect ratio")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_gif(frames: list[np.ndarray], path: Path, fps: int) -> None:
+    """Save rgb frames as an animated GIF (Pillow)."""
+    from PIL import Image
+
+    images = [Image.fromarray(frame) for frame in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=1000 // fps, loop=0)
+
+
+def main(args) -> dict:
+    """The ``crawl eval`` command; ``args`` from ``agents.cli``."""
+    model, obs_normalizer, cfg, run_dir = load_run(Path(args.run))
+    result = evaluate_policy(
+        model, obs_normalizer, cfg, args.episodes, cfg.seed + 10_000, render=args.video
+    )
+    summary = result["summary"]
+    gait = baseline.load_or_compute_best(run_dir, cfg.env_kwargs)
+    summary["baseline_gait"] = {"omega": gait["omega"], "k": gait["k"]}
+    summary["baseline_speed"] = baseline.speed_over(
+        gait, summary["episode_seconds"], cfg.env_kwargs
+    )
+    summary["speed_ratio"] = summary["mean_speed"] / summary["baseline_speed"]
+    first = result["episodes"][0]
+    if args.verify:
+        fine_kwargs = refined_kwargs(cfg)
+        fine = replay(first["actions"], cfg, cfg.seed + 10_000, fine_kwargs)
+        change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
+        fine_baseline = baseline.speed_over(gait, summary["episode_seconds"], fine_kwargs)
+        summary["verify_relative_change"] = change
+        summary["verify_baseline_relative_change"] = (
+            abs(fine_baseline - summary["baseline_speed"]) / summary["baseline_speed"]
+        )
+    plot_path = run_dir / "eval_track.png"
+    plot_track(first, plot_path, f"{cfg.env_id}: {first['speed']:.3f} L/s")
+    if args.video:
+        write_gif(
+            first["frames"], run_dir / "eval.gif", gym.make(cfg.env_id).metadata["render_fps"]
+        )
+    (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print_summary(cfg, summary, args.episodes, plot_path)
+    return summary
+
+
+def print_summary(cfg: ExperimentConfig, summary: dict, episodes: int, plot_path: Path) -> None:
+    """Human-readable lines: policy vs best open-loop wave over the same duration."""
+    gait = summary["baseline_gait"]
+    print(f"{cfg.env_id}  {episodes} episodes x {summary['episode_seconds']:g} s")
+    print(
+        f"  policy      displacement {summary['mean_displacement']:.3f} "
+        f"+- {summary['std_displacement']:.3f} L   speed {summary['mean_speed']:.4f} "
+        f"+- {summary['std_speed']:.4f} L/s"
+    )
+    print(
+        f"  best wave   speed {summary['baseline_speed']:.4f} L/s "
+        f"(omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L)"
+    )
+    print(f"  ratio       {summary['speed_ratio']:.3f}")
+    if "verify_relative_change" in summary:
+        change = summary["verify_relative_change"]
+        verdict = "ok" if change < 0.05 else "TOO LARGE (target < 5%)"
+        print(
+            f"  verify      4x substeps, newton_tol/100: displacement changes by "
+            f"{100 * change:.3f}% ({verdict}); the best wave's by "
+            f"{100 * summary['verify_baseline_relative_change']:.3f}%"
+        )
+    print(f"  track plot  {plot_path}")

@@ -1,0 +1,60 @@
+"""The open-loop wave grid: files written, best gait found, default grid spans the limits."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+from agents import baseline
+from agents.cli import main
+
+
+def test_tiny_grid_writes_csv_png_and_best(tmp_path):
+    main(
+        [
+            "baseline",
+            "worm-wave",
+            "--omegas",
+            "10",
+            "30",
+            "--ks",
+            "-8",
+            "0",
+            "8",
+            "--seconds",
+            "1",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    rows = list(csv.DictReader(open(tmp_path / "worm_wave_grid.csv")))
+    assert len(rows) == 6
+    best = json.loads((tmp_path / "worm_wave_best.json").read_text())
+    assert best["speed"] == pytest.approx(max(float(row["speed"]) for row in rows))
+    assert best["k"] == 8.0  # a wave travelling head to tail pushes the head forward
+    assert (tmp_path / "worm_wave_grid.png").stat().st_size > 0
+
+
+def test_no_wave_number_means_no_propulsion():
+    (row,) = baseline.grid_search([20.0], [0.0], seconds=1.0)
+    assert abs(row["displacement"]) < 1e-6
+
+
+def test_default_grid_reaches_nyquist_and_wave_mode_limits():
+    omegas, ks = baseline.default_grid({"dt": 0.05, "n_segments": 20, "length": 1.0})
+    assert max(omegas) == pytest.approx(math.pi / 0.05)
+    assert min(ks) == pytest.approx(-math.pi * 20) and max(ks) == pytest.approx(math.pi * 20)
+
+
+def test_best_row_flags_a_gait_on_the_grid_edge():
+    rows = [
+        {"omega": w, "k": k, "speed": w * k, "displacement": 0.0}
+        for w in (1.0, 2.0, 3.0)
+        for k in (1.0, 2.0, 3.0)
+    ]
+    assert baseline.best_row(rows)["on_edge"]
+    rows[4]["speed"] = 100.0
+    assert not baseline.best_row(rows)["on_edge"]

@@ -1,0 +1,65 @@
+"""PPO training end to end on a tiny budget: save, reload, evaluate, resume."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from agents.cli import main
+from agents.config import config_from_dict
+from agents.evaluate import evaluate_policy, load_run
+from agents.train import train
+
+TINY = {
+    "env_id": "crawl_env/Worm-v0",
+    "n_envs": 2,
+    "total_timesteps": 512,
+    "eval_freq": 256,
+    "checkpoint_freq": 256,
+    "eval_episodes": 1,
+    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
+}
+# Precomputed so the tests skip the best-gait search; the format of agents.baseline.best_gait.
+GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
+
+
+@pytest.fixture
+def run_dir(tmp_path):
+    (tmp_path / "baseline.json").write_text(json.dumps(GAIT))
+    return tmp_path
+
+
+def eval_rows(run_dir):
+    return list(csv.DictReader(open(run_dir / "eval_history.csv")))
+
+
+def test_trained_model_saves_reloads_and_evaluates(run_dir):
+    metrics = train(config_from_dict(TINY), run_dir, progress_bar=False)
+    assert metrics["timesteps"] == 512
+    for name in ("config.yaml", "model.zip", "vecnormalize.pkl", "metrics.json"):
+        assert (run_dir / name).exists(), name
+    model, obs_normalizer, cfg, _ = load_run(run_dir)
+    summary = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.seed + 10_000)
+    assert summary["summary"]["mean_speed"] == pytest.approx(metrics["mean_speed"])
+    assert summary["summary"]["episode_steps"] == 1000
+
+
+def test_resume_continues_the_timestep_count(run_dir):
+    first = train(config_from_dict(TINY), run_dir, progress_bar=False)
+    main(["train", "--resume", str(run_dir), "--timesteps", "1024", "--no-progress"])
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert metrics["timesteps"] == 1024
+    assert metrics["wall_clock_seconds"] > first["wall_clock_seconds"]
+    timesteps = [int(row["timesteps"]) for row in eval_rows(run_dir)]
+    assert timesteps == sorted(timesteps) and timesteps[-1] == 1024 and 768 in timesteps
+
+
+def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
+    train(config_from_dict(TINY), run_dir, progress_bar=False)
+    main(["eval", str(run_dir / "model.zip"), "--episodes", "1", "--verify", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["verify_relative_change"] < 0.05
+    assert summary["baseline_gait"] == {"omega": GAIT["omega"], "k": GAIT["k"]}
+    assert (run_dir / "eval_track.png").exists()
