@@ -63,3 +63,17 @@ def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
     assert summary["verify_relative_change"] < 0.05
     assert summary["baseline_gait"] == {"omega": GAIT["omega"], "k": GAIT["k"]}
     assert (run_dir / "eval_track.png").exists()
+
+
+def test_a_trained_policy_returns_zero_under_isotropic_friction(run_dir):
+    """The theorem for a learned policy: trained under the paper's friction, it moves the
+    worm, but under isotropic friction its return is zero to round-off."""
+    import dataclasses
+
+    train(config_from_dict(TINY), run_dir, progress_bar=False)
+    model, obs_normalizer, cfg, _ = load_run(run_dir)
+    iso = dataclasses.replace(cfg, env_kwargs={**cfg.env_kwargs, "friction": "isotropic"})
+    paper = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=1)["summary"]
+    summary = evaluate_policy(model, obs_normalizer, iso, episodes=1, seed=1)["summary"]
+    assert abs(paper["mean_displacement"]) > 1e-9  # it moves, if only a little, after 512 steps
+    assert abs(summary["mean_displacement"]) < 1e-12
