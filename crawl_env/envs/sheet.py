@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 
 from crawl_env.envs.sheet_batch import SheetBatch
+from crawl_env.envs.single import SingleBodyEnv
 from crawl_env.render.sheet import render_sheet
 
 
-class SheetEnv(gym.Env):
+class SheetEnv(SingleBodyEnv):
     """
     ## Description
     A square elastic sheet ``[0, L]^2`` lies on a viscous substrate over its whole area
@@ -92,60 +92,29 @@ class SheetEnv(gym.Env):
     - v0: initial release.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    core_class = SheetBatch
 
-    def __init__(
-        self,
-        nx: int = 12,
-        ny: int = 12,
-        n_bands: int = 6,
-        length: float = 1.0,
-        youngs_modulus: float = 1.0,
-        poisson_ratio: float = 0.3,
-        mu: float = 1.0,
-        max_contraction: float = 0.1,
-        friction_control: bool = True,
-        min_friction: float = 0.0,
-        dt: float = 0.05,
-        reset_noise_scale: float = 1e-3,
-        ctrl_cost_weight: float = 0.0,
-        render_mode: str | None = None,
-    ):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self._batch = SheetBatch(
-            1, nx=nx, ny=ny, n_bands=n_bands, length=length, youngs_modulus=youngs_modulus,
-            poisson_ratio=poisson_ratio, mu=mu, max_contraction=max_contraction,
-            friction_control=friction_control, min_friction=min_friction, dt=dt,
-            reset_noise_scale=reset_noise_scale, ctrl_cost_weight=ctrl_cost_weight,
-        )
-        self.render_mode = render_mode
-        self.params = self._batch.params
-        self.sheet = self._batch.sheet
-        self.friction_control = self._batch.friction_control
-        self.reset_noise_scale = self._batch.reset_noise_scale
-        self.ctrl_cost_weight = self._batch.ctrl_cost_weight
-        self.action_space = self._batch.single_action_space
-        self.observation_space = self._batch.single_observation_space
+    @property
+    def sheet(self):
+        """The physics object (mesh, stiffness, solver) shared by the batch."""
+        return self._batch.sheet
+
+    @property
+    def friction_control(self) -> bool:
+        return self._batch.friction_control
+
+    @property
+    def reset_noise_scale(self) -> float:
+        return self._batch.reset_noise_scale
+
+    @property
+    def ctrl_cost_weight(self) -> float:
+        return self._batch.ctrl_cost_weight
 
     @property
     def positions(self) -> np.ndarray:
         """A copy of the deformed nodal positions ``(n_nodes, 2)``."""
         return self.sheet.positions(self._batch.u[0])
-
-    @property
-    def centroid(self) -> np.ndarray:
-        """A copy of the body centroid, ``(2,)``."""
-        return self._batch.centroid[0].copy()
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        self._batch.reset(0, self.np_random)
-        return self._batch.obs[0].copy(), self._info()
-
-    def step(self, action):
-        self._batch.step(np.asarray(action)[None])
-        return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -155,9 +124,3 @@ class SheetEnv(gym.Env):
             self.positions, mesh.triangles, mesh.element_band, batch.contraction[0],
             batch.friction[0], self.params.max_contraction, self.params.length,
         )
-
-    def _info(self) -> dict:
-        return {
-            key: value[0] if value.ndim == 1 else value[0].copy()
-            for key, value in self._batch.info().items()
-        }

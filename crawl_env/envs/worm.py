@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 
+from crawl_env.envs.single import SingleBodyEnv
 from crawl_env.envs.worm_batch import WormBatch
 
 
-class WormEnv(gym.Env):
+class WormEnv(SingleBodyEnv):
     r"""The paper's overdamped worm crawling on an anisotropic viscous substrate.
 
     ## Description
@@ -108,21 +108,23 @@ class WormEnv(gym.Env):
     * v0: initial release.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    core_class = WormBatch
 
-    def __init__(self, render_mode: str | None = None, **kwargs):
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.render_mode = render_mode
-        self._batch = WormBatch(1, **kwargs)
-        self.params = self._batch.params
-        self.action_mode = self._batch.action_mode
-        self.max_moment = self._batch.max_moment
-        self.omega_max = self._batch.omega_max
-        self.k_max = self._batch.k_max
-        self.action_space = self._batch.single_action_space
-        self.observation_space = self._batch.single_observation_space
-        self._track: list[np.ndarray] = []  # centroid history, kept when rendering
+    @property
+    def action_mode(self) -> str:
+        return self._batch.action_mode
+
+    @property
+    def max_moment(self) -> float:
+        return self._batch.max_moment
+
+    @property
+    def omega_max(self) -> float:
+        return self._batch.omega_max
+
+    @property
+    def k_max(self) -> float:
+        return self._batch.k_max
 
     @property
     def positions(self) -> np.ndarray:
@@ -130,26 +132,9 @@ class WormEnv(gym.Env):
         return self._batch.positions[0].copy()
 
     @property
-    def centroid(self) -> np.ndarray:
-        """A copy of the centroid, ``(2,)``."""
-        return self._batch.centroid[0].copy()
-
-    @property
     def phase(self) -> float:
         """The integrated wave phase (wave mode), radians."""
         return float(self._batch.phase[0])
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        self._batch.reset(0, self.np_random)
-        self._track = [self.centroid] if self.render_mode else []
-        return self._batch.obs[0].copy(), self._info()
-
-    def step(self, action):
-        self._batch.step(np.asarray(action)[None])
-        if self.render_mode:
-            self._track.append(self.centroid)
-        return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -157,9 +142,3 @@ class WormEnv(gym.Env):
         from crawl_env.render.worm import draw_worm
 
         return draw_worm(self.positions, np.asarray(self._track), self.params.length)
-
-    def _info(self) -> dict:
-        return {
-            key: value[0] if value.ndim == 1 else value[0].copy()
-            for key, value in self._batch.info().items()
-        }

@@ -349,23 +349,14 @@ def _advance_serial(
     """``_advance_one`` for each worm of the batch, on this thread."""
     for w in range(x.shape[0]):
         _advance_one(
-            x[w],
-            moments[w],
-            dt,
-            n_substeps,
-            l0,
-            k_s,
-            k_b,
-            mu_t,
-            mu_n,
-            tol,
-            max_iter,
-            max_halvings,
-            out[w],
-            stats[w],
+            x[w], moments[w], dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+            max_halvings, out[w], stats[w],
         )
 
 
+# A second body, not ``njit(parallel=True)`` of the same function: numba's on-disk cache
+# keys a function by name and signature only, so the two compilations would overwrite
+# each other's cache entry.
 @njit(cache=True, parallel=True)
 def _advance_parallel(
     x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
@@ -377,18 +368,6 @@ def _advance_parallel(
     """
     for w in prange(x.shape[0]):
         _advance_one(
-            x[w],
-            moments[w],
-            dt,
-            n_substeps,
-            l0,
-            k_s,
-            k_b,
-            mu_t,
-            mu_n,
-            tol,
-            max_iter,
-            max_halvings,
-            out[w],
-            stats[w],
+            x[w], moments[w], dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+            max_halvings, out[w], stats[w],
         )

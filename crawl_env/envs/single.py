@@ -1,0 +1,51 @@
+"""A Gymnasium ``Env`` over a batch core of one body: what WormEnv and SheetEnv share.
+
+A batch core (``WormBatch``, ``SheetBatch``) steps ``N`` bodies at once and owns the
+spaces, the action scaling, the observation and the reward; ``crawl_env.vector`` runs it
+for ``N`` envs, this class for one. The two can therefore not drift apart.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+
+class SingleBodyEnv(gym.Env):
+    """``gym.Env`` over ``core_class(1, **kwargs)``; subclasses set ``core_class`` and draw."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    core_class: type
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self._batch = self.core_class(1, **kwargs)
+        self.params = self._batch.params
+        self.action_space = self._batch.single_action_space
+        self.observation_space = self._batch.single_observation_space
+        self._track: list[np.ndarray] = []  # centroid history, kept when rendering
+
+    @property
+    def centroid(self) -> np.ndarray:
+        """A copy of the body centroid, ``(2,)``."""
+        return self._batch.centroid[0].copy()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._batch.reset(0, self.np_random)
+        self._track = [self.centroid] if self.render_mode else []
+        return self._batch.obs[0].copy(), self._info()
+
+    def step(self, action):
+        self._batch.step(np.asarray(action)[None])
+        if self.render_mode:
+            self._track.append(self.centroid)
+        return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
+
+    def _info(self) -> dict:
+        return {
+            key: value[0] if value.ndim == 1 else value[0].copy()
+            for key, value in self._batch.info().items()
+        }
