@@ -1,4 +1,11 @@
-"""Open-loop baseline: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
+"""Open-loop baselines: the best gait of a fixed family, to compare every agent with.
+
+* Worm envs: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
+* Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
+  timing (steps per half cycle) and the rear/front split searched.
+
+``best_for`` / ``speed_for`` / ``describe`` pick the family from the env id.
+
 
 The amplitude is ``max_moment`` (the largest moment an action can ask for). The default grid
 spans the frequencies a control interval can represent, ``(0, pi/dt]`` (Nyquist), and the
@@ -14,9 +21,12 @@ import json
 import math
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from agents.gaits import rollout_wave
+
+INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
 
 
 def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
@@ -92,12 +102,74 @@ def speed_over(gait: dict, seconds: float, env_kwargs: dict | None = None) -> fl
     return rollout_wave(amplitude, gait["omega"], gait["k"], seconds, env_kwargs)["speed"]
 
 
-def load_or_compute_best(run_dir: Path | None, env_kwargs: dict) -> dict:
+def is_sheet(env_id: str) -> bool:
+    return gym.spec(env_id).entry_point.endswith(":SheetEnv")
+
+
+def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list[dict]:
+    """Every inchworm timing in ``INCHWORM_STEPS``^2 and rear/front split; speed rows."""
+    from agents.example1 import rollout_inchworm
+
+    env_kwargs = env_kwargs or {}
+    n_bands = gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params.n_bands
+    n_steps = int(round(seconds / env_kwargs.get("dt", 0.05)))
+    rows = []
+    for contract in INCHWORM_STEPS:
+        for relax in INCHWORM_STEPS:
+            for rear in range(1, n_bands):
+                r = rollout_inchworm(n_steps, contract, relax, rear, env_kwargs=env_kwargs)
+                rows.append(
+                    {
+                        "contract_steps": contract,
+                        "relax_steps": relax,
+                        "rear_bands": rear,
+                        "displacement": r["displacement"],
+                        "speed": r["speed"],
+                    }
+                )
+    return rows
+
+
+def best_for(env_id: str, env_kwargs: dict) -> dict:
+    """The best open-loop gait of the env's family (a few seconds of rollouts)."""
+    if is_sheet(env_id):
+        rows = inchworm_grid(env_kwargs)
+        return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
+    return {"kind": "worm-wave", **best_gait(env_kwargs)}
+
+
+def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
+    """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
+    if is_sheet(env_id):
+        from agents.example1 import rollout_inchworm
+
+        n_steps = int(round(seconds / env_kwargs.get("dt", 0.05)))
+        return rollout_inchworm(
+            n_steps,
+            gait["contract_steps"],
+            gait["relax_steps"],
+            gait["rear_bands"],
+            env_kwargs=env_kwargs,
+        )["speed"]
+    return speed_over(gait, seconds, env_kwargs)
+
+
+def describe(gait: dict) -> str:
+    """One line naming the gait, for ``crawl eval``."""
+    if gait.get("kind") == "sheet-inchworm":
+        return (
+            f"inchworm: contract {gait['contract_steps']}, relax {gait['relax_steps']} "
+            f"steps, rear {gait['rear_bands']} bands lifted"
+        )
+    return f"best wave: omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
+
+
+def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) -> dict:
     """Read ``run_dir/baseline.json`` if it exists, otherwise compute (and store) it."""
     path = run_dir / "baseline.json" if run_dir is not None else None
     if path is not None and path.exists():
         return json.loads(path.read_text())
-    gait = best_gait(env_kwargs)
+    gait = best_for(env_id, env_kwargs)
     if path is not None:
         path.write_text(json.dumps(gait, indent=2))
     return gait
@@ -146,4 +218,22 @@ def run_worm_wave(omegas, ks, seconds: float, out: Path, env_kwargs: dict | None
     best["refined"] = refine(best, sorted(set(omegas)), sorted(set(ks)), seconds, env_kwargs or {})
     (out / "worm_wave_best.json").write_text(json.dumps(best, indent=2))
     write_heatmap(rows, out / "worm_wave_grid.png", best)
+    return best
+
+
+def run_sheet_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline sheet-inchworm`` job: CSV of every timing and the best as JSON."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = inchworm_grid(env_kwargs, seconds)
+    with open(out / "sheet_inchworm_grid.csv", "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    best = {
+        "kind": "sheet-inchworm",
+        **max(rows, key=lambda row: row["speed"]),
+        "seconds": seconds,
+        "env_kwargs": env_kwargs or {},
+    }
+    (out / "sheet_inchworm_best.json").write_text(json.dumps(best, indent=2))
     return best

@@ -5,6 +5,7 @@
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
     crawl paper example1 | example2              # the paper's figures (agents.example1/2)
+    crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
 """
@@ -93,6 +94,34 @@ def add_baseline_parser(subparsers) -> None:
     )
     wave.add_argument("--out", default="runs/baseline", help="output dir (default: runs/baseline)")
     wave.set_defaults(command=run_baseline)
+    inchworm = kinds.add_parser(
+        "sheet-inchworm",
+        help="the sheet's inchworm with its timing (steps per half cycle) and split searched",
+    )
+    inchworm.add_argument(
+        "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
+    )
+    inchworm.add_argument(
+        "--env-kwargs",
+        type=json.loads,
+        default={},
+        help="Sheet-v0 kwargs as JSON, e.g. '{\"n_bands\": 8}'",
+    )
+    inchworm.add_argument(
+        "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
+    )
+    inchworm.set_defaults(command=run_inchworm_baseline)
+
+
+def run_inchworm_baseline(args) -> None:
+    from agents import baseline
+
+    best = baseline.run_sheet_inchworm(args.seconds, Path(args.out), args.env_kwargs)
+    print(
+        f"best {baseline.describe(best)}: {best['speed']:.4f} L per unit time "
+        f"(displacement {best['displacement']:.3f} L in {args.seconds:g}); wrote "
+        f"{args.out}/sheet_inchworm_grid.csv and sheet_inchworm_best.json"
+    )
 
 
 def add_paper_parser(subparsers) -> None:
@@ -100,6 +129,29 @@ def add_paper_parser(subparsers) -> None:
     parser.add_argument("example", choices=sorted(PAPER_EXAMPLES), help="which figure")
     parser.add_argument("rest", nargs=argparse.REMAINDER, help="arguments for the example")
     parser.set_defaults(command=run_paper)
+
+
+def add_sweep_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "sweep", help="run a grid/random sweep of train or baseline trials on Ray Tune"
+    )
+    parser.add_argument("sweep", metavar="SWEEP", help="sweep YAML file (see configs/sweeps/)")
+    parser.add_argument(
+        "--address",
+        help="Ray cluster to join, e.g. 'auto' or HOST:6379 (default: start a local Ray)",
+    )
+    parser.add_argument(
+        "--num-cpus", type=int, help="CPUs of the local Ray (default: all); not with --address"
+    )
+    parser.add_argument(
+        "--num-samples", type=int, help="override num_samples (repeats of the grid)"
+    )
+    parser.add_argument("--cpus-per-trial", type=int, help="override cpus_per_trial")
+    parser.add_argument(
+        "--out",
+        help="sweep directory; an existing one is resumed (default: runs/sweeps/<name>)",
+    )
+    parser.set_defaults(command=run_sweep)
 
 
 def run_train(args) -> None:
@@ -139,6 +191,12 @@ def run_baseline(args) -> None:
         print("warning: the best gait lies on the edge of the grid; widen it", file=sys.stderr)
 
 
+def run_sweep(args) -> None:
+    from agents import sweep
+
+    sweep.main(args)
+
+
 def run_paper(args) -> None:
     module_name = PAPER_EXAMPLES[args.example]
     if importlib.util.find_spec(module_name) is None:
@@ -155,6 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_eval_parser(subparsers)
     add_baseline_parser(subparsers)
     add_paper_parser(subparsers)
+    add_sweep_parser(subparsers)
     return parser
 
 

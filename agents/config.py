@@ -43,7 +43,9 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     """Gradient norm clip."""
     use_sde: bool = False
-    """State-dependent exploration noise."""
+    """Generalised state-dependent exploration (gSDE): smooth noise instead of per-step."""
+    sde_sample_freq: int = -1
+    """With gSDE, resample the noise matrix every this many steps (-1: once per rollout)."""
     log_std_init: float = 0.0
     """Initial log standard deviation of the Gaussian policy."""
     net_arch: list[int] = field(default_factory=lambda: [64, 64])

@@ -74,13 +74,13 @@ def replay(actions: np.ndarray, cfg: ExperimentConfig, seed: int, env_kwargs: di
 
 
 def refined_kwargs(cfg: ExperimentConfig) -> dict:
-    """The config's env kwargs with 4x the SDIRK substeps and a 100x tighter Newton tolerance."""
-    defaults = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped.params
-    return {
-        **cfg.env_kwargs,
-        "n_substeps": 4 * defaults.n_substeps,
-        "newton_tol": defaults.newton_tol / 100.0,
-    }
+    """The config's env kwargs with 4x the implicit substeps and, for envs solved by Newton,
+    a 100x tighter Newton tolerance."""
+    env = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped
+    refined = {**cfg.env_kwargs, "n_substeps": 4 * env.n_substeps}
+    if hasattr(env.params, "newton_tol"):
+        refined["newton_tol"] = env.params.newton_tol / 100.0
+    return refined
 
 
 def evaluate_policy(
@@ -167,10 +167,10 @@ def main(args) -> dict:
         model, obs_normalizer, cfg, args.episodes, cfg.seed + 10_000, render=args.video
     )
     summary = result["summary"]
-    gait = baseline.load_or_compute_best(run_dir, cfg.env_kwargs)
-    summary["baseline_gait"] = {"omega": gait["omega"], "k": gait["k"]}
-    summary["baseline_speed"] = baseline.speed_over(
-        gait, summary["episode_seconds"], cfg.env_kwargs
+    gait = baseline.load_or_compute_best(run_dir, cfg.env_id, cfg.env_kwargs)
+    summary["baseline_gait"] = gait
+    summary["baseline_speed"] = baseline.speed_for(
+        cfg.env_id, gait, summary["episode_seconds"], cfg.env_kwargs
     )
     summary["speed_ratio"] = summary["mean_speed"] / summary["baseline_speed"]
     first = result["episodes"][0]
@@ -178,7 +178,9 @@ def main(args) -> dict:
         fine_kwargs = refined_kwargs(cfg)
         fine = replay(first["actions"], cfg, cfg.seed + 10_000, fine_kwargs)
         change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
-        fine_baseline = baseline.speed_over(gait, summary["episode_seconds"], fine_kwargs)
+        fine_baseline = baseline.speed_for(
+            cfg.env_id, gait, summary["episode_seconds"], fine_kwargs
+        )
         summary["verify_relative_change"] = change
         summary["verify_baseline_relative_change"] = (
             abs(fine_baseline - summary["baseline_speed"]) / summary["baseline_speed"]
@@ -198,8 +200,7 @@ def main(args) -> dict:
 
 
 def print_summary(cfg: ExperimentConfig, summary: dict, episodes: int, plot_path: Path) -> None:
-    """Human-readable lines: policy vs best open-loop wave over the same duration."""
-    gait = summary["baseline_gait"]
+    """Human-readable lines: policy vs the best open-loop gait over the same duration."""
     print(f"{cfg.env_id}  {episodes} episodes x {summary['episode_seconds']:g} s")
     print(
         f"  policy      displacement {summary['mean_displacement']:.3f} "
@@ -207,16 +208,16 @@ def print_summary(cfg: ExperimentConfig, summary: dict, episodes: int, plot_path
         f"+- {summary['std_speed']:.4f} L/s"
     )
     print(
-        f"  best wave   speed {summary['baseline_speed']:.4f} L/s "
-        f"(omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L)"
+        f"  baseline    speed {summary['baseline_speed']:.4f} L/s "
+        f"({baseline.describe(summary['baseline_gait'])})"
     )
     print(f"  ratio       {summary['speed_ratio']:.3f}")
     if "verify_relative_change" in summary:
         change = summary["verify_relative_change"]
         verdict = "ok" if change < 0.05 else "TOO LARGE (target < 5%)"
         print(
-            f"  verify      4x substeps, newton_tol/100: displacement changes by "
-            f"{100 * change:.3f}% ({verdict}); the best wave's by "
+            f"  verify      4x substeps (newton_tol/100): displacement changes by "
+            f"{100 * change:.3f}% ({verdict}); the baseline's by "
             f"{100 * summary['verify_baseline_relative_change']:.3f}%"
         )
     print(f"  track plot  {plot_path}")

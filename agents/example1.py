@@ -55,8 +55,9 @@ def run_example1(out_dir: str | Path | None = None, **settings) -> list[dict]:
     """
     cfg = Example1Settings(**settings)
     nx = cfg.n_bands * cfg.cells_per_band
-    sheet = Sheet(SheetParams(nx=nx, ny=nx, n_bands=cfg.n_bands, dt=cfg.dt,
-                              max_contraction=cfg.contraction))
+    sheet = Sheet(
+        SheetParams(nx=nx, ny=nx, n_bands=cfg.n_bands, dt=cfg.dt, max_contraction=cfg.contraction)
+    )
     u0 = np.zeros(sheet.n_dofs)
     length = sheet.params.length
     rows = []
@@ -72,36 +73,54 @@ def run_example1(out_dir: str | Path | None = None, **settings) -> list[dict]:
             contact0 = sheet.contact_centroid(u0, friction)
             contact = sheet.contact_centroid(u, friction) - contact0
             offset = contact0[0] - sheet.body_centroid(u0)[0]
-            rows.append({
-                "case": case,
-                "band": band,
-                "c": float(sheet.params.band_centers[band] / length),
-                "body_dx": float(body[0] / length),
-                "contact_dx": float(contact[0] / length),
-                "predicted_dx": float(cfg.contraction * offset / length) if case == "b" else 0.0,
-            })
+            rows.append(
+                {
+                    "case": case,
+                    "band": band,
+                    "c": float(sheet.params.band_centers[band] / length),
+                    "body_dx": float(body[0] / length),
+                    "contact_dx": float(contact[0] / length),
+                    "predicted_dx": float(cfg.contraction * offset / length)
+                    if case == "b"
+                    else 0.0,
+                }
+            )
     if out_dir is not None:
         _write(Path(out_dir), rows)
     return rows
 
 
-def inchworm_action(step: int, n_bands: int, half_period: int = 4) -> np.ndarray:
+def inchworm_action(
+    step: int,
+    n_bands: int,
+    contract_steps: int = 4,
+    relax_steps: int | None = None,
+    rear_bands: int | None = None,
+) -> np.ndarray:
     """Sheet-v0 action ``(2 n_bands,)`` of the open-loop inchworm at ``step``.
 
-    For ``half_period`` steps every band contracts fully while the rear half (``x < L/2``)
-    is lifted, so the body shrinks towards its anchored front; for the next ``half_period``
-    steps every band relaxes while the front half is lifted, so the body grows away from
-    its anchored rear. Each cycle moves the sheet along +x.
+    For ``contract_steps`` steps every band contracts fully while the rear (the first
+    ``rear_bands`` bands, default half of them) is lifted, so the body shrinks towards its
+    anchored front; for the next ``relax_steps`` (default: as many) every band relaxes while
+    the front is lifted, so the body grows away from its anchored rear. Each cycle moves the
+    sheet along +x.
     """
-    contracting = (step // half_period) % 2 == 0
-    rear = np.arange(n_bands) < n_bands // 2
+    relax_steps = contract_steps if relax_steps is None else relax_steps
+    rear_bands = n_bands // 2 if rear_bands is None else rear_bands
+    contracting = step % (contract_steps + relax_steps) < contract_steps
+    rear = np.arange(n_bands) < rear_bands
     lifted = rear if contracting else ~rear
     contraction = np.full(n_bands, 1.0 if contracting else -1.0)
     return np.concatenate([contraction, np.where(lifted, -1.0, 1.0)]).astype(np.float32)
 
 
 def rollout_inchworm(
-    n_steps: int = 200, half_period: int = 4, seed: int = 0, env_kwargs: dict | None = None
+    n_steps: int = 200,
+    contract_steps: int = 4,
+    relax_steps: int | None = None,
+    rear_bands: int | None = None,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
 ) -> dict:
     """Run the inchworm through ``crawl_env/Sheet-v0`` for ``n_steps`` steps.
 
@@ -113,7 +132,8 @@ def rollout_inchworm(
     n_bands = env.unwrapped.params.n_bands
     displacement = 0.0
     for step in range(n_steps):
-        displacement += float(env.step(inchworm_action(step, n_bands, half_period))[1])
+        action = inchworm_action(step, n_bands, contract_steps, relax_steps, rear_bands)
+        displacement += float(env.step(action)[1])
     seconds = n_steps * env.unwrapped.params.dt
     env.close()
     return {"displacement": displacement, "speed": displacement / seconds, "seconds": seconds}
@@ -132,8 +152,10 @@ def _write(out_dir: Path, rows: list[dict]) -> None:
         writer.writeheader()
         writer.writerows(rows)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
-    titles = {"a": "(a) one band contracts, friction homogeneous",
-              "b": "(b) all contract, band at c frictionless"}
+    titles = {
+        "a": "(a) one band contracts, friction homogeneous",
+        "b": "(b) all contract, band at c frictionless",
+    }
     for ax, case in zip(axes, ("a", "b"), strict=True):
         sel = [r for r in rows if r["case"] == case]
         c = [r["c"] for r in sel]
@@ -152,8 +174,11 @@ def _write(out_dir: Path, rows: list[dict]) -> None:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", help="directory for example1.csv/.png (unless --inchworm)")
-    parser.add_argument("--inchworm", action="store_true",
-                        help="instead, print the speed of the open-loop inchworm in Sheet-v0")
+    parser.add_argument(
+        "--inchworm",
+        action="store_true",
+        help="instead, print the speed of the open-loop inchworm in Sheet-v0",
+    )
     defaults = Example1Settings()
     parser.add_argument("--n-bands", type=int, default=defaults.n_bands)
     parser.add_argument("--cells-per-band", type=int, default=defaults.cells_per_band)
@@ -161,16 +186,24 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.inchworm:
         result = rollout_inchworm()
-        print(f"inchworm: {result['displacement']:.4f} body lengths in {result['seconds']:g} "
-              f"time units = {result['speed']:.4f} body lengths per unit time")
+        print(
+            f"inchworm: {result['displacement']:.4f} body lengths in {result['seconds']:g} "
+            f"time units = {result['speed']:.4f} body lengths per unit time"
+        )
         return
     if args.out is None:
         parser.error("--out is required")
-    rows = run_example1(args.out, n_bands=args.n_bands, cells_per_band=args.cells_per_band,
-                        contraction=args.contraction)
+    rows = run_example1(
+        args.out,
+        n_bands=args.n_bands,
+        cells_per_band=args.cells_per_band,
+        contraction=args.contraction,
+    )
     for r in rows:
-        print(f"({r['case']}) c={r['c']:.3f}  body dx={r['body_dx']:+.3e}  "
-              f"contact dx={r['contact_dx']:+.3e}")
+        print(
+            f"({r['case']}) c={r['c']:.3f}  body dx={r['body_dx']:+.3e}  "
+            f"contact dx={r['contact_dx']:+.3e}"
+        )
 
 
 if __name__ == "__main__":

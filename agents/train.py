@@ -226,8 +226,8 @@ def train(
     for directory in (run_dir, run_dir / "checkpoint"):
         save_checkpoint(model, directory, callback.wall_clock())
     final = record_evaluation(model, cfg, run_dir, callback.wall_clock())
-    gait = baseline.load_or_compute_best(run_dir, cfg.env_kwargs)
-    baseline_speed = baseline.speed_over(gait, final["episode_seconds"], cfg.env_kwargs)
+    gait = baseline.load_or_compute_best(run_dir, cfg.env_id, cfg.env_kwargs)
+    baseline_speed = baseline.speed_for(cfg.env_id, gait, final["episode_seconds"], cfg.env_kwargs)
     metrics = {
         **{name: final[name] for name in EVAL_FIELDS[2:]},
         "episode_seconds": final["episode_seconds"],
@@ -235,7 +235,7 @@ def train(
         "wall_clock_seconds": round(callback.wall_clock(), 2),
         "seed": cfg.seed,
         "env_id": cfg.env_id,
-        "baseline_gait": {"omega": gait["omega"], "k": gait["k"]},
+        "baseline_gait": gait,
         "baseline_speed": baseline_speed,
         "speed_ratio": final["mean_speed"] / baseline_speed,
     }

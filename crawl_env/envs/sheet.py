@@ -86,6 +86,7 @@ class SheetEnv(SingleBodyEnv):
     | ``dt``               | 0.05    | step, i.e. ``0.05 mu L^2 / E`` at the defaults            |
     | ``reset_noise_scale``| 1e-3    | nodal displacement noise at reset, in body lengths        |
     | ``ctrl_cost_weight`` | 0.0     | weight of the squared-action cost                         |
+    | ``n_substeps``       | 1       | backward-Euler steps per ``dt`` (refine to check accuracy)|
     | ``render_mode``      | None    | ``"rgb_array"`` or ``None``                               |
 
     ## Version History

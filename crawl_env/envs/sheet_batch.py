@@ -9,6 +9,8 @@ and writes its observation and reward.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numba
 import numpy as np
 from gymnasium import spaces
@@ -114,8 +116,10 @@ class SheetBatch:
         dt: float = 0.05,
         reset_noise_scale: float = 1e-3,
         ctrl_cost_weight: float = 0.0,
+        n_substeps: int = 1,
     ):
         num = check_int("num_envs", num_worms, 1)
+        self.n_substeps = check_int("n_substeps", n_substeps, 1)
         self.params = SheetParams(
             nx=nx, ny=ny, n_bands=n_bands, length=length, youngs_modulus=youngs_modulus,
             poisson_ratio=poisson_ratio, mu=mu, dt=dt, max_contraction=max_contraction,
@@ -126,7 +130,8 @@ class SheetBatch:
         self.friction_control = bool(friction_control)
         self.reset_noise_scale = check_real("reset_noise_scale", reset_noise_scale, low=0.0)
         self.ctrl_cost_weight = check_real("ctrl_cost_weight", ctrl_cost_weight, low=0.0)
-        self.sheet = Sheet(self.params)
+        # the solver steps dt / n_substeps; the env reports per control interval dt
+        self.sheet = Sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))
         n_actions = 2 * n_bands if self.friction_control else n_bands
         self.single_action_space = spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
         self.single_observation_space = self._observation_box()
@@ -172,7 +177,8 @@ class SheetBatch:
         if self.friction_control:
             np.multiply((1.0 - p.min_friction) * 0.5, a[:, n_bands:] + 1.0, out=self.friction)
             self.friction += p.min_friction
-        self.u = self.sheet.step_batch(self.u, self.contraction, self.friction)
+        for _ in range(self.n_substeps):  # friction is held, so each factor is reused
+            self.u = self.sheet.step_batch(self.u, self.contraction, self.friction)
         self._observe(slice(None), a, moving=True)
 
     def info(self) -> dict[str, np.ndarray]:

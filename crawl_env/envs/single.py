@@ -28,6 +28,11 @@ class SingleBodyEnv(gym.Env):
         self._track: list[np.ndarray] = []  # centroid history, kept when rendering
 
     @property
+    def n_substeps(self) -> int:
+        """Implicit solver steps per control interval (the ``n_substeps`` keyword)."""
+        return self._batch.n_substeps
+
+    @property
     def centroid(self) -> np.ndarray:
         """A copy of the body centroid, ``(2,)``."""
         return self._batch.centroid[0].copy()

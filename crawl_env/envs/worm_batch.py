@@ -98,6 +98,11 @@ class WormBatch:
         self.phase = np.zeros(num)
         self._arc_interior = self.params.arc_length[1:-1]
 
+    @property
+    def n_substeps(self) -> int:
+        """SDIRK2 steps per control interval."""
+        return self.params.n_substeps
+
     def reset(self, index: int, rng: np.random.Generator) -> None:
         """Put worm ``index`` at the start state, drawing its reset noise from ``rng``."""
         x = straight_positions(self.params)

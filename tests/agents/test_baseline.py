@@ -58,3 +58,15 @@ def test_best_row_flags_a_gait_on_the_grid_edge():
     assert baseline.best_row(rows)["on_edge"]
     rows[4]["speed"] = 100.0
     assert not baseline.best_row(rows)["on_edge"]
+
+
+def test_sheet_baseline_is_the_fastest_inchworm_timing_and_replays_at_its_speed():
+    kwargs = {"nx": 6, "ny": 6, "n_bands": 3}
+    gait = baseline.best_for("crawl_env/Sheet-v0", kwargs)
+    rows = baseline.inchworm_grid(kwargs)
+    assert gait["kind"] == "sheet-inchworm"
+    assert gait["speed"] == max(row["speed"] for row in rows) > 0
+    assert baseline.speed_for("crawl_env/Sheet-v0", gait, 10.0, kwargs) == pytest.approx(
+        gait["speed"]
+    )
+    assert "inchworm" in baseline.describe(gait)

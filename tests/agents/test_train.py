@@ -61,7 +61,7 @@ def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
     main(["eval", str(run_dir / "model.zip"), "--episodes", "1", "--verify", "--json"])
     summary = json.loads(capsys.readouterr().out)
     assert summary["verify_relative_change"] < 0.05
-    assert summary["baseline_gait"] == {"omega": GAIT["omega"], "k": GAIT["k"]}
+    assert summary["baseline_gait"] == GAIT  # read from the run dir, not recomputed
     assert (run_dir / "eval_track.png").exists()
 
 

@@ -77,7 +77,7 @@ def test_any_contraction_sequence_under_fixed_friction_returns_zero(actions, see
 
 
 def test_open_loop_inchworm_crawls_forward():
-    result = rollout_inchworm(n_steps=200, half_period=4)
+    result = rollout_inchworm(n_steps=200, contract_steps=4)
     assert result["displacement"] > 0.5  # about 1.3 body lengths at the defaults
     assert result["speed"] > 0.05
 
