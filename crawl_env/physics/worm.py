@@ -11,7 +11,9 @@ Each node obeys ``D_i(x) v_i = G_i(x)`` (see ``worm_forces``). One control inter
     D(X) (X - b) = gamma h G(X)
 
 with the friction matrix ``D`` at the new state too (fully implicit), by Newton's method on
-the analytic Jacobian. The Newton matrix is banded (a node couples to two neighbours each
+the analytic Jacobian. Once the residual falls by more than ``1 / REUSE_RATIO`` in one
+iteration, the next iterations reuse that factored matrix (the quadratic phase: a fresh
+Jacobian would change the update below the tolerance); a slower fall refactors. The Newton matrix is banded (a node couples to two neighbours each
 side) and is solved by a banded LU with partial pivoting.
 
 Convergence is tested on the residual: ``max_i |R_i| <= newton_tol * min(mu_t, mu_n) * l0``
@@ -47,6 +49,7 @@ BAND = 5  # dof bandwidth: a node couples to two neighbours each side, 2 dofs a 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
 MAX_NEWTON_STEP = 2.0  # in rest lengths; a larger Newton update is treated as divergence
+REUSE_RATIO = 0.01  # keep the factored Newton matrix while the residual falls faster
 PARALLEL_MIN_BATCH = 4  # batches at least this large are spread over the CPU cores
 STEP_ROUNDOFF = 1e-13  # in rest lengths; a Newton update this small is at round-off
 
@@ -221,6 +224,9 @@ def _residual(xn, base, moments, c, l0, k_s, k_b, mu_t, mu_n, res, disp):
 def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, lu, piv, work):
     """Solve ``D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
 
+    The matrix is refactored at the current iterate unless the residual has just fallen by
+    more than ``1 / REUSE_RATIO`` (see the module docstring).
+
     Converged when ``max |R| <= tol * min(mu_t, mu_n) * l0``, or when the Newton update is
     at round-off (``<= STEP_ROUNDOFF * l0``, for stiff settings whose residual cannot reach
     the tolerance). Returns the iteration count, or -1 on failure.
@@ -228,6 +234,7 @@ def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, 
     res, disp, rhs, da, db, _, _ = work
     n_nodes = xn.shape[0]
     tol_abs = tol * min(mu_t, mu_n) * l0
+    previous = 0.0
     for it in range(max_iter + 1):
         rnorm = _residual(xn, base, moments, c, l0, k_s, k_b, mu_t, mu_n, res, disp)
         if not np.isfinite(rnorm):
@@ -236,8 +243,10 @@ def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, 
             return it
         if it == max_iter:
             return -1
-        if not _factor(xn, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, lu, piv, da, db):
-            return -1
+        if it == 0 or rnorm > REUSE_RATIO * previous:
+            if not _factor(xn, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, lu, piv, da, db):
+                return -1
+        previous = rnorm
         for i in range(n_nodes):
             rhs[2 * i] = -res[i, 0]
             rhs[2 * i + 1] = -res[i, 1]
