@@ -13,8 +13,10 @@ Each node obeys ``D_i(x) v_i = G_i(x)`` (see ``worm_forces``). One control inter
 with the friction matrix ``D`` at the new state too (fully implicit), by Newton's method on
 the analytic Jacobian. Once the residual falls by more than ``1 / REUSE_RATIO`` in one
 iteration, the next iterations reuse that factored matrix (the quadratic phase: a fresh
-Jacobian would change the update below the tolerance); a slower fall refactors. The Newton matrix is banded (a node couples to two neighbours each
-side) and is solved by a banded LU with partial pivoting.
+Jacobian would change the update below the tolerance); a slower fall refactors. Both
+stages of SDIRK2 share the coefficient ``gamma h``, so a stage's first iteration reuses the
+previous stage's factors, made at a nearby state. The Newton matrix is banded (a node
+couples to two neighbours each side) and is solved by a banded LU with partial pivoting.
 
 Convergence is tested on the residual: ``max_i |R_i| <= newton_tol * min(mu_t, mu_n) * l0``
 (``R`` is a friction force times a time, so this bounds the position error by about
@@ -225,27 +227,30 @@ def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, 
     """Solve ``D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
 
     The matrix is refactored at the current iterate unless the residual has just fallen by
-    more than ``1 / REUSE_RATIO`` (see the module docstring).
+    more than ``1 / REUSE_RATIO`` (see the module docstring); the first iteration reuses the
+    previous stage's factors when they were made with the same ``c`` (``work[7]`` holds it).
 
     Converged when ``max |R| <= tol * min(mu_t, mu_n) * l0``, or when the Newton update is
     at round-off (``<= STEP_ROUNDOFF * l0``, for stiff settings whose residual cannot reach
     the tolerance). Returns the iteration count, or -1 on failure.
     """
-    res, disp, rhs, da, db, _, _ = work
+    res, disp, rhs, da, db, _, _, lu_coef = work
     n_nodes = xn.shape[0]
     tol_abs = tol * min(mu_t, mu_n) * l0
     previous = 0.0
     for it in range(max_iter + 1):
         rnorm = _residual(xn, base, moments, c, l0, k_s, k_b, mu_t, mu_n, res, disp)
-        if not np.isfinite(rnorm):
-            return -1
         if rnorm <= tol_abs:
             return it
-        if it == max_iter:
+        if not np.isfinite(rnorm) or it == max_iter:
+            lu_coef[0] = 0.0
             return -1
-        if it == 0 or rnorm > REUSE_RATIO * previous:
+        stale = lu_coef[0] != c if it == 0 else rnorm > REUSE_RATIO * previous
+        if stale:
+            lu_coef[0] = 0.0
             if not _factor(xn, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, lu, piv, da, db):
                 return -1
+            lu_coef[0] = c
         previous = rnorm
         for i in range(n_nodes):
             rhs[2 * i] = -res[i, 0]
@@ -253,6 +258,7 @@ def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, 
         lu_solve_banded(lu, piv, rhs, BAND, BAND)
         update = _max_abs(rhs)
         if not update <= MAX_NEWTON_STEP * l0:
+            lu_coef[0] = 0.0
             return -1
         for i in range(n_nodes):
             xn[i, 0] += rhs[2 * i]
@@ -299,6 +305,7 @@ def _advance_one(
         np.empty((3, 2, 2)),  # d(force)/db of one joint
         np.empty((n_nodes, 2)),  # stage-1 solution
         np.empty((n_nodes, 2)),  # stage-2 base point
+        np.zeros(1),  # Newton matrix coefficient c of the factors in lu (0: none)
     )
     lu = np.empty((ndof, ndof))
     piv = np.empty(ndof, dtype=np.int64)
