@@ -23,8 +23,10 @@ def main(argv: list[str] | None = None) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     for friction in ("paper", "isotropic"):
         r = rollout_wave(1.0, 2 * math.pi, 2 * math.pi, args.seconds, {"friction": friction})
-        print(f"paper gait, friction={friction:9s}: displacement {r['displacement']:+.3e} L, "
-              f"speed {r['speed']:+.4f} L/s over {args.seconds:g} s")
+        print(
+            f"paper gait, friction={friction:9s}: displacement {r['displacement']:+.3e} L, "
+            f"speed {r['speed']:+.4f} L/s over {args.seconds:g} s"
+        )
         if friction == "paper":
             path = args.out / "paper_gait.png"
             Image.fromarray(draw_worm(r["positions"], r["track"], 1.0)).save(path)

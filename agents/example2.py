@@ -30,8 +30,13 @@ def sweep(seconds: float = 6.0, env_kwargs: dict | None = None) -> list[dict]:
         for omega, k in pairs:
             r = rollout_wave(1.0, omega, k, seconds, env_kwargs)
             rows.append(
-                {"sweep": name, "omega": omega, "k": k,
-                 "displacement": r["displacement"], "speed": r["speed"]}
+                {
+                    "sweep": name,
+                    "omega": omega,
+                    "k": k,
+                    "displacement": r["displacement"],
+                    "speed": r["speed"],
+                }
             )
     return rows
 
@@ -43,8 +48,10 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
-    for ax, name, label in ((axes[0], "omega", r"$\omega$ (rad/s), $k=2\pi$"),
-                            (axes[1], "k", r"$k$ (rad/L), $\omega=2\pi$")):
+    for ax, name, label in (
+        (axes[0], "omega", r"$\omega$ (rad/s), $k=2\pi$"),
+        (axes[1], "k", r"$k$ (rad/L), $\omega=2\pi$"),
+    ):
         sel = [r for r in rows if r["sweep"] == name]
         ax.plot([r[name] for r in sel], [r["displacement"] for r in sel], "o-")
         ax.set_xlabel(label)
@@ -68,8 +75,10 @@ def main(argv: list[str] | None = None) -> None:
         writer.writerows(rows)
     plot(rows, args.out / "example2.png")
     best = max(rows, key=lambda r: r["displacement"])
-    print(f"wrote {args.out}/example2.csv and example2.png; best of the sweeps: "
-          f"omega={best['omega']:.3g}, k={best['k']:.3g}, {best['speed']:.3f} L/s")
+    print(
+        f"wrote {args.out}/example2.csv and example2.png; best of the sweeps: "
+        f"omega={best['omega']:.3g}, k={best['k']:.3g}, {best['speed']:.3f} L/s"
+    )
 
 
 if __name__ == "__main__":

@@ -1,0 +1,144 @@
+"""``crawl sweep`` on a local Ray: tiny train and baseline sweeps, failures, resume, validation."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from agents.cli import main
+from agents.config import _build
+from agents.sweep import SweepConfig, load_sweep, run_sweep
+
+ray = pytest.importorskip("ray", reason="the sweep extra (ray[tune]) is not installed")
+
+REPO = Path(__file__).resolve().parents[2]
+TINY_TRAIN = {
+    "kind": "train",
+    "name": "tiny",
+    "base": str(REPO / "configs/worm_ppo.yaml"),
+    "fixed": {
+        "n_envs": 2,
+        "total_timesteps": 256,
+        "eval_freq": 0,
+        "checkpoint_freq": 0,
+        "eval_episodes": 1,
+        "ppo.n_steps": 64,
+        "ppo.batch_size": 64,
+        "ppo.n_epochs": 2,
+        "ppo.net_arch": [16],
+    },
+    # bend_stiffness must be positive: the second grid point fails inside its trial
+    "grid": {"env_kwargs.bend_stiffness": [1.0, -1.0]},
+    "seeds": [0],
+}
+
+
+@pytest.fixture(scope="module")
+def local_ray(tmp_path_factory):
+    """A 2-CPU local Ray for this module; its auth token goes to a temporary HOME, not ~."""
+    from agents.sweep import connect
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("HOME", str(tmp_path_factory.mktemp("home")))
+        connect(None, num_cpus=2)
+        yield
+        ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def train_sweep(local_ray, tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweeps") / "tiny"
+    sweep = _build(SweepConfig, TINY_TRAIN)
+    return sweep, out, run_sweep(sweep, out)
+
+
+def read_rows(out: Path) -> list[dict]:
+    return list(csv.DictReader(open(out / "results.csv")))
+
+
+def test_train_sweep_writes_a_row_per_trial_and_the_best_run_dir(train_sweep):
+    _, out, summary = train_sweep
+    rows = read_rows(out)
+    assert [row["env_kwargs.bend_stiffness"] for row in rows] == ["1.0", "-1.0"]
+    ok = rows[0]
+    assert ok["status"] == "ok" and ok["error"] == "" and float(ok["K"]) == pytest.approx(10.0)
+    assert int(ok["timesteps"]) == 256 and float(ok["baseline_speed"]) > 0
+    assert Path(ok["run_dir"]).is_relative_to(out)
+    metrics = json.loads((Path(ok["run_dir"]) / "metrics.json").read_text())
+    assert float(ok["mean_speed"]) == pytest.approx(metrics["mean_speed"])
+    assert json.loads((out / "best.json").read_text())["run_dir"] == ok["run_dir"]
+    assert summary["best"]["run_dir"] == ok["run_dir"]
+    assert (out / "speed_vs_K.png").exists()
+
+
+def test_a_failing_trial_is_a_row_with_its_error(train_sweep):
+    failed = read_rows(train_sweep[1])[1]
+    assert failed["status"] == "error" and failed["mean_speed"] == ""
+    assert failed["error"].startswith("ValueError: bend_stiffness must be finite")
+
+
+def test_rerunning_a_finished_sweep_redoes_no_trial(train_sweep):
+    sweep, out, _ = train_sweep
+    metrics = Path(read_rows(out)[0]["run_dir"]) / "metrics.json"
+    written = metrics.stat().st_mtime_ns
+    rows = run_sweep(sweep, out)["rows"]
+    assert [row["status"] for row in rows] == ["ok", "error"]
+    assert metrics.stat().st_mtime_ns == written
+
+
+def test_a_changed_sweep_does_not_resume_into_an_old_directory(train_sweep):
+    sweep, out, _ = train_sweep
+    with pytest.raises(SystemExit, match="different sweep"):
+        run_sweep(_build(SweepConfig, {**TINY_TRAIN, "seeds": [1]}), out)
+
+
+def test_baseline_sweep_finds_the_faster_wave(local_ray, tmp_path):
+    sweep = _build(
+        SweepConfig,
+        {
+            "kind": "baseline",
+            "fixed": {"seconds": 2.0},
+            "grid": {"omega": [6.2832, 25.133], "k": [6.2832]},
+        },
+    )
+    best = run_sweep(sweep, tmp_path / "waves")["best"]
+    assert best["omega"] == 25.133 and best["speed"] > 0.1
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"grid": {"ppo.n_stepz": [64]}}, "'ppo.n_stepz'"),
+        ({"sweeps": 2}, "'sweeps'"),
+        ({"fixed": {"ppo.n_steps": "many"}}, "ppo.n_steps must be a number"),
+        ({"grid": {"seed": [0, 1]}}, "seeds go in 'seeds'"),
+        ({"grid": {"env_kwargs.mu_t": []}}, "grid.env_kwargs.mu_t must be a non-empty list"),
+        ({"random": {"ppo.learning_rate": {"normal": [0, 1]}}}, "random.ppo.learning_rate"),
+        ({"base": "configs/missing.yaml"}, "base must name an experiment YAML"),
+        ({"kind": "baseline"}, "base is only for kind 'train'"),
+    ],
+)
+def test_invalid_sweep_files_are_errors_naming_the_key(tmp_path, change, message):
+    import yaml
+
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump({**TINY_TRAIN, **change}))
+    with pytest.raises((ValueError, TypeError), match=message):
+        load_sweep(path)
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "configs/sweeps").glob("*.yaml")))
+def test_shipped_sweep_files_load(path, monkeypatch):
+    monkeypatch.chdir(REPO)  # their base paths are relative to the repository root
+    assert load_sweep(path).seeds
+
+
+def test_sweep_help_lists_its_options(capsys):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    help_text = capsys.readouterr().out
+    for option in ("--address", "--num-samples", "--cpus-per-trial", "--out"):
+        assert option in help_text
