@@ -12,7 +12,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 .PHONY: demo test bench clean
-# The main job: PPO on the default worm config (~4 min on 2 cores), then a deterministic
+# The main job: PPO on the default worm config (~3 min on 2 cores), then a deterministic
 # evaluation against the best open-loop wave, the solver-refinement check and a GIF.
 demo: $(VENV)/.installed
 	$(VENV)/bin/crawl train configs/worm_ppo.yaml --out runs/demo
