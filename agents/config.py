@@ -144,7 +144,7 @@ def _coerce(key: str, value, annotation):
     raise TypeError(f"{key}: unsupported field type {annotation!r}")
 
 
-def _build(cls, data: dict, prefix: str = ""):
+def build_dataclass(cls, data: dict, prefix: str = ""):
     """Instantiate dataclass ``cls`` from a mapping, recursing into nested dataclasses."""
     if not isinstance(data, dict):
         raise TypeError(f"{prefix or 'config'} must be a mapping, got {data!r}")
@@ -158,7 +158,7 @@ def _build(cls, data: dict, prefix: str = ""):
     for name, value in data.items():
         annotation = hints[name]
         if dataclasses.is_dataclass(annotation):
-            values[name] = _build(annotation, value, prefix=f"{prefix}{name}.")
+            values[name] = build_dataclass(annotation, value, prefix=f"{prefix}{name}.")
         else:
             values[name] = _coerce(f"{prefix}{name}", value, annotation)
     return cls(**values)
@@ -166,7 +166,7 @@ def _build(cls, data: dict, prefix: str = ""):
 
 def config_from_dict(data: dict) -> ExperimentConfig:
     """Build a validated ``ExperimentConfig`` from a (YAML-loaded) mapping."""
-    return _build(ExperimentConfig, data)
+    return build_dataclass(ExperimentConfig, data)
 
 
 def load_config(path: str | Path) -> ExperimentConfig:

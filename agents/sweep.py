@@ -35,7 +35,7 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from agents.config import _build, config_from_dict, load_config
+from agents.config import build_dataclass, config_from_dict, load_config
 
 KINDS = ("train", "baseline")
 STATUSES = ("ok", "error", "unfinished")  # of a trial in results.csv
@@ -140,7 +140,7 @@ def check_sampler(key: str, spec) -> None:
 def load_sweep(path: str | Path) -> SweepConfig:
     """Read a sweep YAML file; unknown keys and invalid axes are errors naming the key."""
     with open(path) as stream:
-        return _build(SweepConfig, yaml.safe_load(stream) or {})
+        return build_dataclass(SweepConfig, yaml.safe_load(stream) or {})
 
 
 def set_dotted(data: dict, key: str, value) -> None:
@@ -167,7 +167,7 @@ def trial_config(base: dict, kind: str, params: dict):
     data = copy.deepcopy(base)
     for key, value in params.items():
         set_dotted(data, key, value)
-    return config_from_dict(data) if kind == "train" else _build(WaveTrial, data)
+    return config_from_dict(data) if kind == "train" else build_dataclass(WaveTrial, data)
 
 
 def anisotropy(env_id: str, env_kwargs: dict) -> float:
