@@ -99,7 +99,7 @@ class WormEnv(SingleBodyEnv):
     | action_mode         | "moments"   | ``"moments"`` or ``"wave"``                           |
     | omega_max           | pi / dt     | wave mode: top frequency (the Nyquist limit of dt)    |
     | k_max               | pi n / L    | wave mode: top wave number (the grid's Nyquist limit) |
-    | reset_noise_scale   | 0.001       | reset noise, body lengths                             |
+    | reset_noise_scale   | 0.001       | reset noise, body lengths (at most ``0.1 L / n``)    |
     | n_substeps          | 4           | SDIRK2 steps per interval (refine to check accuracy)  |
     | newton_tol          | 1e-10       | Newton residual tolerance (relative)                  |
     | render_mode         | None        | ``"rgb_array"``                                       |
