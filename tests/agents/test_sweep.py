@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from agents.cli import main
-from agents.config import _build
+from agents.config import build_dataclass
 from agents.sweep import SweepConfig, load_sweep, run_sweep
 
 ray = pytest.importorskip("ray", reason="the sweep extra (ray[tune]) is not installed")
@@ -51,7 +51,7 @@ def local_ray(tmp_path_factory):
 @pytest.fixture(scope="module")
 def train_sweep(local_ray, tmp_path_factory):
     out = tmp_path_factory.mktemp("sweeps") / "tiny"
-    sweep = _build(SweepConfig, TINY_TRAIN)
+    sweep = build_dataclass(SweepConfig, TINY_TRAIN)
     return sweep, out, run_sweep(sweep, out)
 
 
@@ -92,11 +92,11 @@ def test_rerunning_a_finished_sweep_redoes_no_trial(train_sweep):
 def test_a_changed_sweep_does_not_resume_into_an_old_directory(train_sweep):
     sweep, out, _ = train_sweep
     with pytest.raises(SystemExit, match="different sweep"):
-        run_sweep(_build(SweepConfig, {**TINY_TRAIN, "seeds": [1]}), out)
+        run_sweep(build_dataclass(SweepConfig, {**TINY_TRAIN, "seeds": [1]}), out)
 
 
 def test_baseline_sweep_finds_the_faster_wave(local_ray, tmp_path):
-    sweep = _build(
+    sweep = build_dataclass(
         SweepConfig,
         {
             "kind": "baseline",
