@@ -50,7 +50,7 @@ def add_train_parser(subparsers) -> None:
 
 def add_eval_parser(subparsers) -> None:
     parser = subparsers.add_parser(
-        "eval", help="evaluate a trained run against the best open-loop wave"
+        "eval", help="evaluate a trained run against the best open-loop gait"
     )
     parser.add_argument("run", metavar="RUN_DIR|MODEL", help="a run dir or its model.zip")
     parser.add_argument(
