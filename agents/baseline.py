@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 
 import gymnasium as gym
@@ -30,13 +29,16 @@ INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
 
 
 def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
-    """``(amplitude, omega_max, k_max)`` of the wave for a Worm env configured by kwargs."""
-    dt = env_kwargs.get("dt", 0.05)
-    n_segments = env_kwargs.get("n_segments", 20)
-    length = env_kwargs.get("length", 1.0)
-    omega_max = env_kwargs.get("omega_max") or math.pi / dt
-    k_max = env_kwargs.get("k_max") or math.pi * n_segments / length
-    return env_kwargs.get("max_moment", 1.0), omega_max, k_max
+    """``(amplitude, omega_max, k_max)`` of the wave for a Worm env configured by kwargs,
+    read from the env itself (its defaults: the Nyquist limits of ``dt`` and of the grid)."""
+    env = gym.make("crawl_env/Worm-v0", **env_kwargs).unwrapped
+    return env.max_moment, env.omega_max, env.k_max
+
+
+def sheet_steps(seconds: float, env_kwargs: dict) -> tuple[int, int]:
+    """``(control steps in seconds, n_bands)`` of a Sheet-v0 configured by kwargs."""
+    params = gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params
+    return int(round(seconds / params.dt)), params.n_bands
 
 
 def default_grid(env_kwargs: dict, n_omegas: int = 20, n_ks: int = 49) -> tuple[list, list]:
@@ -111,8 +113,7 @@ def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
     from agents.example1 import rollout_inchworm
 
     env_kwargs = env_kwargs or {}
-    n_bands = gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params.n_bands
-    n_steps = int(round(seconds / env_kwargs.get("dt", 0.05)))
+    n_steps, n_bands = sheet_steps(seconds, env_kwargs)
     rows = []
     for contract in INCHWORM_STEPS:
         for relax in INCHWORM_STEPS:
@@ -143,7 +144,7 @@ def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> floa
     if is_sheet(env_id):
         from agents.example1 import rollout_inchworm
 
-        n_steps = int(round(seconds / env_kwargs.get("dt", 0.05)))
+        n_steps, _ = sheet_steps(seconds, env_kwargs)
         return rollout_inchworm(
             n_steps,
             gait["contract_steps"],
