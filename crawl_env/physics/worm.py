@@ -116,11 +116,6 @@ def straight_positions(params: WormParams) -> np.ndarray:
     return x
 
 
-def centroid(x: np.ndarray) -> np.ndarray:
-    """Mean node position (equal weight per node: body and contact centroid), ``(..., 2)``."""
-    return x.mean(axis=-2)
-
-
 def pad_moments(moments: np.ndarray, n_nodes: int) -> np.ndarray:
     """Interior moments ``(batch, n_nodes - 2)`` to per-node ``(batch, n_nodes)``, ends zero."""
     full = np.zeros((moments.shape[0], n_nodes))
