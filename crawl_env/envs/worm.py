@@ -43,15 +43,22 @@ class WormEnv(SingleBodyEnv):
     | 1     | ang. freq ``w``   | ``[0, omega_max]``, ``w = omega_max (a_1 + 1) / 2``      |
     | 2     | wave number ``k`` | ``[-k_max, k_max]``, ``k = k_max a_2``                   |
 
-    The env integrates the phase, ``phi += w dt``, so changing the frequency never makes
-    it jump; moments are sampled at the middle of the interval (zero-order hold). ``k > 0``
-    is a wave travelling head to tail.
+    The action steers the wave through a first-order lag: the wave's parameters ``p`` (in
+    action units) follow the clipped action ``a`` as ``dp/dt = (a - p) / tau`` with
+    ``tau = wave_time_constant`` (0.5 s; integrated exactly, ``p += (1 - exp(-dt/tau))
+    (a - p)``), except that the first action of an episode sets ``p`` directly. A constant
+    action is therefore exactly the constant wave it names, from the first step; the lag
+    filters the per-step exploration noise of a learning agent, which would otherwise
+    scramble the wave (``wave_time_constant=0`` applies each action at once). The env
+    integrates the phase, ``phi += w dt``, so changing the frequency never makes it jump;
+    moments are sampled at the middle of the interval (zero-order hold). ``k > 0`` is a
+    wave travelling head to tail.
 
     Finite actions outside ``[-1, 1]`` are clipped; NaN, inf or a wrong shape raise
     ``ValueError``.
 
     ## Observation Space
-    ``Box(-high, high, (2 n_segments + 2,), float32)`` (``+ 2`` in wave mode), egocentric:
+    ``Box(-high, high, (2 n_segments + 2,), float32)`` (``+ 5`` in wave mode), egocentric:
 
     | Slice            | Meaning                                             | Unit  | Bound    |
     |------------------|-----------------------------------------------------|-------|----------|
@@ -60,6 +67,7 @@ class WormEnv(SingleBodyEnv):
     | ``[2n-2, 2n)``   | heading (tail-to-head unit vector) ``cos, sin``     | -     | 1        |
     | ``[2n, 2n+2)``   | centroid velocity in the heading frame (fwd, left)  | L/s   | 100 (*)  |
     | ``[2n+2, 2n+4)`` | wave mode only: ``cos(phi), sin(phi)``              | -     | 1        |
+    | ``[2n+4, 2n+7)`` | wave mode only: the wave ``p`` in force (A, w, k)   | action| 1        |
 
     (*) clipped. Rates use the angle change wrapped to ``[-pi, pi]``.
 
@@ -78,7 +86,7 @@ class WormEnv(SingleBodyEnv):
     Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
     uniform noise in ``[-reset_noise_scale, reset_noise_scale]`` (body lengths) on every
     coordinate. ``reset_noise_scale=0`` gives the exact straight start. In wave mode the
-    phase starts at 0.
+    phase starts at 0 and the wave ``p`` is observed as 0 until the first action sets it.
 
     ## Episode End
     Never terminates; truncated after 1000 steps (50 s at ``dt=0.05``) by the
@@ -99,6 +107,7 @@ class WormEnv(SingleBodyEnv):
     | action_mode         | "moments"   | ``"moments"`` or ``"wave"``                           |
     | omega_max           | pi / dt     | wave mode: top frequency (the Nyquist limit of dt)    |
     | k_max               | pi n / L    | wave mode: top wave number (the grid's Nyquist limit) |
+    | wave_time_constant  | 0.5         | wave mode: lag of the wave behind the action, s (>= 0)|
     | reset_noise_scale   | 0.001       | reset noise, body lengths (at most ``0.1 L / n``)    |
     | n_substeps          | 4           | SDIRK2 steps per interval (refine to check accuracy)  |
     | newton_tol          | 1e-10       | Newton residual tolerance (relative)                  |

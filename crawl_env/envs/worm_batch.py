@@ -44,6 +44,7 @@ class WormBatch:
         action_mode: str = "moments",
         omega_max: float | None = None,
         k_max: float | None = None,
+        wave_time_constant: float = 0.5,
         reset_noise_scale: float = 1e-3,
         n_substeps: int = 4,
         newton_tol: float = 1e-10,
@@ -71,6 +72,12 @@ class WormBatch:
         self.k_max = check_positive(
             "k_max", math.pi * n_segments / length if k_max is None else k_max
         )
+        self.wave_time_constant = check_real("wave_time_constant", wave_time_constant, low=0.0)
+        self._wave_alpha = (
+            -math.expm1(-self.params.dt / self.wave_time_constant)
+            if self.wave_time_constant > 0
+            else 1.0
+        )
         self.reset_noise_scale = check_real(
             "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * length / n_segments
         )
@@ -81,7 +88,7 @@ class WormBatch:
         rate = math.pi / self.params.dt
         high = [math.pi] * (n - 1) + [rate] * (n - 1) + [1.0, 1.0] + [MAX_SPEED] * 2
         if action_mode == "wave":
-            high += [1.0, 1.0]
+            high += [1.0] * 5  # cos, sin of the phase; the wave's (A, w, k) in action units
         high = np.array(high, dtype=np.float32)
         self.single_observation_space = spaces.Box(-high, high, dtype=np.float32)
 
@@ -96,6 +103,8 @@ class WormBatch:
         self.obs = np.zeros((num, high.size), dtype=np.float32)
         self.reward = np.zeros(num)
         self.phase = np.zeros(num)
+        self.wave = np.zeros((num, 3))  # wave mode: current (A, w, k), in action units
+        self._wave_set = np.zeros(num, dtype=bool)  # False until the episode's first action
         self._arc_interior = self.params.arc_length[1:-1]
 
     @property
@@ -112,6 +121,8 @@ class WormBatch:
         self.positions[index] = x
         self.centroid[index] = x.mean(axis=0)
         self.phase[index] = 0.0
+        self.wave[index] = 0.0
+        self._wave_set[index] = False
         row = slice(index, index + 1)
         observe(
             self.positions[row],
@@ -166,9 +177,13 @@ class WormBatch:
         if self.action_mode == "moments":
             self._moments[:, 1:-1] = self.max_moment * a
             return
-        amplitude = self.max_moment * 0.5 * (a[:, 0] + 1.0)
-        omega = self.omega_max * 0.5 * (a[:, 1] + 1.0)
-        k = self.k_max * a[:, 2]
+        # the first action of an episode sets the wave; later ones steer it through the lag
+        lagged = self.wave + self._wave_alpha * (a - self.wave)
+        self.wave = np.where(self._wave_set[:, None], lagged, a)
+        self._wave_set[:] = True
+        amplitude = self.max_moment * 0.5 * (self.wave[:, 0] + 1.0)
+        omega = self.omega_max * 0.5 * (self.wave[:, 1] + 1.0)
+        k = self.k_max * self.wave[:, 2]
         dt = self.params.dt
         phase_mid = self.phase + 0.5 * omega * dt
         self._moments[:, 1:-1] = amplitude[:, None] * np.sin(
@@ -178,5 +193,6 @@ class WormBatch:
 
     def _write_phase(self) -> None:
         if self.action_mode == "wave":
-            self.obs[:, -2] = np.cos(self.phase)
-            self.obs[:, -1] = np.sin(self.phase)
+            self.obs[:, -5] = np.cos(self.phase)
+            self.obs[:, -4] = np.sin(self.phase)
+            self.obs[:, -3:] = self.wave

@@ -111,13 +111,39 @@ def test_out_of_range_actions_are_clipped():
 
 
 def test_wave_mode_phase_is_continuous_when_the_frequency_changes():
-    env = WormEnv(action_mode="wave")
+    env = WormEnv(action_mode="wave", wave_time_constant=0.0)  # the action acts at once
     env.reset(seed=0)
     env.step(np.array([1.0, 0.0, 0.2]))
     phase = env.phase
     obs, *_ = env.step(np.array([1.0, -1.0, 0.2]))  # zero frequency: the phase holds
     assert env.phase == pytest.approx(phase)
-    assert obs[-2:] == pytest.approx([np.cos(phase), np.sin(phase)], abs=1e-6)
+    assert obs[-5:-3] == pytest.approx([np.cos(phase), np.sin(phase)], abs=1e-6)
+    assert obs[-3:] == pytest.approx([1.0, -1.0, 0.2])  # the wave in force, action units
+
+
+def test_a_constant_wave_action_is_the_same_wave_whatever_the_time_constant():
+    # the first action of an episode sets the wave, so the lag only acts on changes
+    envs = [WormEnv(action_mode="wave", wave_time_constant=tau) for tau in (0.0, 0.5)]
+    for env in envs:
+        env.reset(seed=3)
+        for _ in range(30):
+            obs, *_ = env.step(np.array([0.8, -0.1, 0.15]))
+    assert np.array_equal(envs[0].positions, envs[1].positions)
+
+
+def test_wave_parameters_follow_a_step_in_the_action_as_a_first_order_lag():
+    tau, dt = 0.4, 0.05
+    env = WormEnv(action_mode="wave", wave_time_constant=tau, dt=dt)
+    env.reset(seed=0)
+    old, new = np.array([0.2, -0.5, 0.1]), np.array([1.0, 0.5, -0.3])
+    env.step(old)
+    for m in range(1, 21):
+        obs, *_ = env.step(new)
+        expected = new + (old - new) * np.exp(-m * dt / tau)  # x' = (a - x) / tau, exact
+        assert obs[-3:] == pytest.approx(expected, abs=1e-6)
+    env.reset(seed=0)
+    obs, *_ = env.step(new)  # a new episode: its first action sets the wave again
+    assert obs[-3:] == pytest.approx(new, abs=1e-6)
 
 
 def test_render_returns_an_rgb_array():
@@ -143,6 +169,8 @@ def test_render_returns_an_rgb_array():
         ({"max_moment": 0.0}, "max_moment"),
         ({"action_mode": "torques"}, "action_mode"),
         ({"reset_noise_scale": -1.0}, "reset_noise_scale"),
+        ({"wave_time_constant": -0.1}, "wave_time_constant"),
+        ({"wave_time_constant": float("nan")}, "wave_time_constant"),
         ({"n_substeps": 0}, "n_substeps"),
         ({"render_mode": "human"}, "render_mode"),
     ],
