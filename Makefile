@@ -8,7 +8,7 @@ $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet $(TORCH)
-	$(PY) -m pip install --quiet -e ".[train,dev,sweep]"
+	$(PY) -m pip install --quiet -e ".[train,dev,sweep,zoo]"
 	touch $@
 
 .PHONY: demo test bench clean
@@ -19,6 +19,7 @@ demo: $(VENV)/.installed
 	$(VENV)/bin/crawl eval "$$(ls -td runs/demo/*/ | head -n 1)" --verify --video
 
 test: $(VENV)/.installed
+	$(PY) -c "import ray.tune, rl_zoo3"  # the extras' tests skip without them: fail instead
 	$(PY) -m pytest -q
 
 bench: $(VENV)/.installed

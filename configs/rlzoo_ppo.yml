@@ -1,5 +1,5 @@
 # RL Baselines3 Zoo hyperparameters (rl_zoo3 format), mirroring configs/worm_ppo.yaml and
-# configs/worm_wave_ppo.yaml. Usage:
+# configs/worm_wave_ppo.yaml (tests/agents/test_rlzoo.py checks both). Usage:
 #   python -m rl_zoo3.train --algo ppo --env crawl_env/Worm-v0 --gym-packages crawl_env \
 #       --conf-file configs/rlzoo_ppo.yml
 crawl_env/Worm-v0:
@@ -19,7 +19,7 @@ crawl_env/Worm-v0:
 
 crawl_env/WormWave-v0:
   n_envs: 8
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 6e5
   policy: 'MlpPolicy'
   normalize: "dict(norm_obs=True, norm_reward=True)"
   n_steps: 256
@@ -27,7 +27,7 @@ crawl_env/WormWave-v0:
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
-  clip_range: 0.3
+  clip_range: 0.2
   ent_coef: 0.0
-  learning_rate: !!float 1e-3
-  policy_kwargs: "dict(log_std_init=-3.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  learning_rate: !!float 3e-4
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64, 64]))"

@@ -1,0 +1,69 @@
+"""configs/rlzoo_ppo.yml: RL Zoo trains the registered ids with it, and it mirrors configs/."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents.config import load_config
+
+ROOT = Path(__file__).resolve().parents[2]
+ZOO_FILE = ROOT / "configs" / "rlzoo_ppo.yml"
+MIRRORS = {"crawl_env/Worm-v0": "worm_ppo.yaml", "crawl_env/WormWave-v0": "worm_wave_ppo.yaml"}
+
+
+def zoo_hyperparameters() -> dict:
+    return yaml.safe_load(ZOO_FILE.read_text())
+
+
+def test_every_zoo_entry_mirrors_its_crawl_config():
+    zoo = zoo_hyperparameters()
+    assert set(zoo) == set(MIRRORS)
+    for env_id, name in MIRRORS.items():
+        entry, cfg = zoo[env_id], load_config(ROOT / "configs" / name)
+        assert cfg.env_id == env_id and cfg.env_kwargs == {}  # the zoo cannot pass kwargs
+        assert entry["n_envs"] == cfg.n_envs
+        assert entry["n_timesteps"] == cfg.total_timesteps
+        assert entry["normalize"] == (
+            f"dict(norm_obs={cfg.normalize_obs}, norm_reward={cfg.normalize_reward})"
+        )
+        policy_kwargs = eval(entry["policy_kwargs"], {"dict": dict})  # the zoo evals it too
+        assert policy_kwargs == {
+            "log_std_init": cfg.ppo.log_std_init,
+            "net_arch": {"pi": cfg.ppo.net_arch, "vf": cfg.ppo.net_arch},
+        }
+        for key in (
+            "n_steps",
+            "batch_size",
+            "n_epochs",
+            "gamma",
+            "gae_lambda",
+            "clip_range",
+            "ent_coef",
+            "learning_rate",
+        ):
+            assert entry[key] == getattr(cfg.ppo, key), (env_id, key)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", sorted(MIRRORS))
+def test_rl_zoo_trains_and_saves_with_the_readme_command(env_id, tmp_path):
+    pytest.importorskip("rl_zoo3", reason="RL Zoo is the 'zoo' extra, which CI installs")
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id,
+        "--gym-packages", "crawl_env", "--conf-file", str(ZOO_FILE),
+        "-n", "2048", "--eval-freq", "1024", "--eval-episodes", "1", "--seed", "0",
+        "-f", str(tmp_path), "--no-optim-plots",
+    ]  # fmt: skip
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    runs = list((tmp_path / "ppo").glob(f"{env_id.replace('/', '-')}_*"))
+    assert len(runs) == 1
+    assert (runs[0] / f"{env_id.replace('/', '-')}.zip").exists()
+    assert (runs[0] / "evaluations.npz").exists()  # the zoo's eval env ran on the same id
