@@ -154,16 +154,16 @@ def add_sweep_parser(subparsers) -> None:
     parser.set_defaults(command=run_sweep)
 
 
-def run_train(args) -> None:
+def run_train(args) -> dict:
     from agents import train
 
-    train.main(args)
+    return train.main(args)
 
 
-def run_eval(args) -> None:
+def run_eval(args) -> dict:
     from agents import evaluate
 
-    evaluate.main(args)
+    return evaluate.main(args)
 
 
 def run_baseline(args) -> None:

@@ -1,0 +1,101 @@
+"""The agents' targets: train each shipped config, evaluate it, verify it, print a table.
+
+    python benchmarks/agent_targets.py [--seeds 0 1 2] [--configs worm_ppo worm_wave_ppo sheet_ppo]
+                                [--out runs/bench_agents]
+
+For every config and seed this runs ``crawl train CONFIG --seed S`` and then
+``crawl eval RUN_DIR --verify`` (3 deterministic 50 s episodes, or 200 steps for the sheet;
+the actions replayed with 4x the substeps and, for the worm, a 100x tighter Newton
+tolerance), and prints one row per run: training timesteps and wall-clock, the policy's
+speed, the best open-loop gait's speed over the same duration, their ratio, the target
+ratio of the issue, the solver-refinement change (target < 5%) and the budget (timesteps,
+wall-clock) of the first periodic evaluation (``eval_history.csv``) at the target speed.
+About 6 minutes per seed for the three configs on 2 cores.
+
+Targets: moments mode at least 1.2x the best travelling wave; wave mode at least 0.95x of
+it; the sheet with friction control at least the tuned inchworm (1.0x).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import csv
+import io
+from pathlib import Path
+
+from agents.cli import build_parser
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0}
+VERIFY_LIMIT = 0.05
+
+
+def run(argv: list[str]) -> dict:
+    """One ``crawl`` command, its printed output swallowed; its returned dict."""
+    args = build_parser().parse_args(argv)
+    with contextlib.redirect_stdout(io.StringIO()):
+        return args.command(args)
+
+
+def first_reached(run_dir: str, speed: float) -> tuple[int, float] | None:
+    """``(timesteps, wall-clock s)`` of the first periodic evaluation at ``speed`` or faster."""
+    with open(Path(run_dir) / "eval_history.csv") as stream:
+        for entry in csv.DictReader(stream):
+            if float(entry["mean_speed"]) >= speed:
+                return int(entry["timesteps"]), float(entry["wall_clock"])
+    return None
+
+
+def bench(name: str, seed: int, out: Path) -> dict:
+    metrics = run(
+        ["train", str(CONFIGS / f"{name}.yaml"), "--seed", str(seed), "--out", str(out / name),
+         "--no-progress"]
+    )  # fmt: skip
+    summary = run(["eval", metrics["run_dir"], "--verify", "--episodes", "3"])
+    return {
+        "config": name,
+        "seed": seed,
+        "timesteps": metrics["timesteps"],
+        "wall_clock": metrics["wall_clock_seconds"],
+        "speed": summary["mean_speed"],
+        "baseline": summary["baseline_speed"],
+        "ratio": summary["speed_ratio"],
+        "target": TARGETS[name],
+        "verify": summary["verify_relative_change"],
+        "reached": first_reached(metrics["run_dir"], TARGETS[name] * summary["baseline_speed"]),
+        "run_dir": metrics["run_dir"],
+    }
+
+
+def row(r: dict) -> str:
+    met = r["ratio"] >= r["target"] and r["verify"] < VERIFY_LIMIT
+    reached = "never"
+    if r["reached"] is not None:
+        reached = f"{r['reached'][0] // 1000}k, {r['reached'][1]:.0f} s"
+    return (
+        f"| `{r['config']}.yaml` | {r['seed']} | {r['timesteps'] // 1000}k"
+        f" | {r['wall_clock']:.0f} s | {r['speed']:.3f} | {r['baseline']:.3f}"
+        f" | {r['ratio']:.3f} | {r['target']:g}"
+        f" | {100 * r['verify']:.1f}% | {reached} | {'yes' if met else '**no**'} |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--configs", nargs="+", default=list(TARGETS), choices=list(TARGETS))
+    parser.add_argument("--out", type=Path, default=Path("runs/bench_agents"))
+    args = parser.parse_args()
+    print(
+        "| config | seed | timesteps | train wall-clock | speed | best open-loop | ratio"
+        " | target | verify | target first reached | met |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
+    for name in args.configs:
+        for seed in args.seeds:
+            print(row(bench(name, seed, args.out)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
