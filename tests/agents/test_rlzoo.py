@@ -54,20 +54,40 @@ def test_every_zoo_entry_mirrors_its_crawl_config():
             assert entry[key] == getattr(cfg.ppo, key), (env_id, key)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("env_id", sorted(MIRRORS))
-def test_rl_zoo_trains_and_saves_with_the_readme_command(env_id, tmp_path):
+def zoo_train(env_id: str, folder: Path, *extra: str, cwd: Path | None = None) -> None:
+    """``python -m rl_zoo3.train`` as the README shows it, 2048 steps; fails on an error."""
     pytest.importorskip("rl_zoo3", reason="RL Zoo is the 'zoo' extra, which CI installs")
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id,
         "--gym-packages", "crawl_env", "--conf-file", str(ZOO_FILE),
-        "-n", "2048", "--eval-freq", "1024", "--eval-episodes", "1", "--seed", "0",
-        "-f", str(tmp_path), "--no-optim-plots",
+        "-n", "2048", "--seed", "0", "-f", str(folder), "--no-optim-plots", *extra,
     ]  # fmt: skip
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)
+    result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600, cwd=cwd)
     assert result.returncode == 0, result.stderr[-3000:]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", sorted(MIRRORS))
+def test_rl_zoo_trains_and_saves_with_the_readme_command(env_id, tmp_path):
+    zoo_train(env_id, tmp_path, "--eval-freq", "1024", "--eval-episodes", "1")
     runs = list((tmp_path / "ppo").glob(f"{env_id.replace('/', '-')}_*"))
     assert len(runs) == 1
     assert (runs[0] / f"{env_id.replace('/', '-')}.zip").exists()
     assert (runs[0] / "evaluations.npz").exists()  # the zoo's eval env ran on the same id
+
+
+@pytest.mark.slow
+def test_two_rl_zoo_optuna_processes_share_one_study(tmp_path):
+    # the README's multi-process search: each process adds its trials to the shared storage
+    optuna = pytest.importorskip("optuna", reason="installed with rl_zoo3")
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    for _ in range(2):
+        zoo_train(
+            "crawl_env/Worm-v0", tmp_path / "logs", "-optimize", "--n-trials", "1",
+            "--n-jobs", "1", "--storage", storage, "--study-name", "worm",
+            cwd=tmp_path,
+        )  # fmt: skip
+    study = optuna.load_study(study_name="worm", storage=storage)
+    states = [trial.state for trial in study.trials]
+    assert states == [optuna.trial.TrialState.COMPLETE] * 2
