@@ -138,7 +138,7 @@ class WormBatch:
         self.obs[index, n - 1 : 2 * n - 2] = 0.0  # no rates and no velocity at rest
         self.obs[index, 2 * n : 2 * n + 2] = 0.0
         self.reward[index] = 0.0
-        self._write_phase()
+        self._write_wave_observation()
 
     def step(self, actions) -> None:
         """Advance every worm one control interval under ``actions: (N, n_act)``."""
@@ -156,7 +156,7 @@ class WormBatch:
             self.obs,
             self.reward,
         )
-        self._write_phase()
+        self._write_wave_observation()
 
     def info(self) -> dict[str, np.ndarray]:
         """Per-worm reward terms and diagnostics, each with a leading ``(N,)`` axis."""
@@ -191,7 +191,7 @@ class WormBatch:
         )
         self.phase = (self.phase + omega * dt) % (2.0 * math.pi)
 
-    def _write_phase(self) -> None:
+    def _write_wave_observation(self) -> None:
         if self.action_mode == "wave":
             self.obs[:, -5] = np.cos(self.phase)
             self.obs[:, -4] = np.sin(self.phase)
