@@ -19,6 +19,7 @@ from agents.config import ExperimentConfig, load_config
 
 SNAPSHOT_EVERY = 100  # steps between body snapshots in the track plot
 GIF_FRAMES = 200  # one frame per control step for the first 200 steps (10 s at dt=0.05)
+ACTION_WINDOW = 100  # the action plot shows the episode's last 100 control steps
 
 
 def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: int) -> dict:
@@ -26,12 +27,14 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
 
     ``obs_normalizer`` (frozen VecNormalize stats, or None) maps raw observations to the
     policy's input. ``snapshots`` are node positions ``(m, n_nodes, 2)`` every
-    ``SNAPSHOT_EVERY`` steps; ``frames`` are rgb arrays when ``env`` renders.
+    ``SNAPSHOT_EVERY`` steps; ``frames`` are rgb arrays when ``env`` renders; ``wave`` is
+    the worm's wave in force ``(steps, 3)`` (A, omega, k) in wave mode, else None.
     """
     obs, _ = env.reset(seed=seed)
     unwrapped = env.unwrapped
     start_x = unwrapped.centroid[0]
     actions, track, snapshots, frames = [], [unwrapped.centroid], [unwrapped.positions], []
+    waves = []  # wave mode: the wave in force after each step
     done = False
     while not done:
         policy_obs = obs_normalizer.normalize_obs(obs) if obs_normalizer is not None else obs
@@ -40,6 +43,8 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
         obs, _, terminated, truncated, _ = env.step(action)
         done = terminated or truncated
         track.append(unwrapped.centroid)
+        if getattr(unwrapped, "wave_parameters", None) is not None:
+            waves.append(unwrapped.wave_parameters)
         if len(actions) % SNAPSHOT_EVERY == 0:
             snapshots.append(unwrapped.positions)
         if env.render_mode == "rgb_array" and len(actions) <= GIF_FRAMES:
@@ -50,6 +55,7 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
         "track": np.asarray(track),
         "snapshots": np.asarray(snapshots),
         "frames": frames,
+        "wave": np.asarray(waves) if waves else None,
     }
 
 
@@ -152,6 +158,62 @@ def plot_track(episode: dict, path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def plot_actions(episode: dict, path: Path, unwrapped, gait: dict) -> None:
+    """PNG of what the policy does. Wave mode: the wave in force ``(A, omega, k)`` over the
+    episode, with the best open-loop wave dashed. Otherwise a kymograph of the actions over
+    the last ``ACTION_WINDOW`` steps: time against action index (worm: the moment at each
+    interior node, head at the top; sheet: band contractions, then band frictions)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dt = unwrapped.params.dt
+    if episode["wave"] is not None:
+        wave = episode["wave"]
+        t = dt * np.arange(1, len(wave) + 1)
+        fig, axes = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+        best = (unwrapped.max_moment, gait.get("omega"), gait.get("k"))
+        labels = ("amplitude A", "omega (rad/s)", "k (rad/L)")
+        for ax, values, label, reference in zip(axes, wave.T, labels, best, strict=True):
+            ax.plot(t, values, lw=1, color="tab:blue", label="policy")
+            if reference is not None:
+                ax.axhline(reference, ls="--", color="k", lw=1, label="best open-loop wave")
+            ax.set_ylabel(label)
+        axes[0].legend(loc="best")
+        axes[0].set_title("the wave in force (wave mode)")
+        axes[-1].set_xlabel("t (s)")
+    else:
+        actions = episode["actions"][-ACTION_WINDOW:]
+        start = (len(episode["actions"]) - len(actions)) * dt
+        sheet = hasattr(unwrapped.params, "n_bands")
+        first = 0 if sheet else 1  # the worm's action j is the moment at node j + 1
+        fig, ax = plt.subplots(figsize=(8, 4))
+        image = ax.imshow(
+            actions.T,
+            aspect="auto",
+            cmap="RdBu_r",
+            vmin=-1.0,
+            vmax=1.0,
+            interpolation="nearest",
+            extent=(start, start + len(actions) * dt, first + actions.shape[1] - 0.5, first - 0.5),
+        )
+        fig.colorbar(image, ax=ax, label="action")
+        ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+        ax.set_xlabel("t" if sheet else "t (s)")
+        if sheet:
+            bands = unwrapped.params.n_bands
+            ax.set_ylabel(f"bands 0-{bands - 1}: contraction; then friction")
+            if actions.shape[1] > bands:
+                ax.axhline(bands - 0.5, color="k", lw=1)
+        else:
+            ax.set_ylabel("moment at node i (head at top)")
+        ax.set_title(f"actions over the last {len(actions)} control steps")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def write_gif(frames: list[np.ndarray], path: Path, fps: int) -> None:
     """Save rgb frames as an animated GIF (Pillow)."""
     from PIL import Image
@@ -187,6 +249,8 @@ def main(args) -> dict:
         )
     plot_path = run_dir / "eval_track.png"
     plot_track(first, plot_path, f"{cfg.env_id}: {first['speed']:.3f} L/s")
+    unwrapped = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped
+    plot_actions(first, run_dir / "eval_actions.png", unwrapped, gait)
     if args.video:
         write_gif(
             first["frames"], run_dir / "eval.gif", gym.make(cfg.env_id).metadata["render_fps"]

@@ -141,6 +141,14 @@ class WormEnv(SingleBodyEnv):
         return self._batch.positions[0].copy()
 
     @property
+    def wave_parameters(self) -> np.ndarray | None:
+        """Wave mode: the wave in force, ``(A, omega, k)`` in moment units, rad/s, rad/L
+        (None in moments mode)."""
+        if self.action_mode != "wave":
+            return None
+        return self._batch.wave_parameters()[0]
+
+    @property
     def phase(self) -> float:
         """The integrated wave phase (wave mode), radians."""
         return float(self._batch.phase[0])

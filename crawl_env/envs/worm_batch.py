@@ -172,6 +172,18 @@ class WormBatch:
             "substep_halvings": self.stats[:, 1].copy(),
         }
 
+    def wave_parameters(self) -> np.ndarray:
+        """Wave mode: the wave in force per worm, ``(N, 3)``: amplitude, angular frequency
+        (rad/s) and wave number (rad/L)."""
+        return np.stack(
+            [
+                self.max_moment * 0.5 * (self.wave[:, 0] + 1.0),
+                self.omega_max * 0.5 * (self.wave[:, 1] + 1.0),
+                self.k_max * self.wave[:, 2],
+            ],
+            axis=1,
+        )
+
     def _set_moments(self, a: np.ndarray) -> None:
         """Fill the per-node moments for this interval from clipped actions ``(N, n_act)``."""
         if self.action_mode == "moments":
@@ -181,9 +193,7 @@ class WormBatch:
         lagged = self.wave + self._wave_alpha * (a - self.wave)
         self.wave = np.where(self._wave_set[:, None], lagged, a)
         self._wave_set[:] = True
-        amplitude = self.max_moment * 0.5 * (self.wave[:, 0] + 1.0)
-        omega = self.omega_max * 0.5 * (self.wave[:, 1] + 1.0)
-        k = self.k_max * self.wave[:, 2]
+        amplitude, omega, k = self.wave_parameters().T
         dt = self.params.dt
         phase_mid = self.phase + 0.5 * omega * dt
         self._moments[:, 1:-1] = amplitude[:, None] * np.sin(

@@ -63,6 +63,7 @@ def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
     assert summary["verify_relative_change"] < 0.05
     assert summary["baseline_gait"] == GAIT  # read from the run dir, not recomputed
     assert (run_dir / "eval_track.png").exists()
+    assert (run_dir / "eval_actions.png").stat().st_size > 0
 
 
 def test_a_trained_policy_returns_zero_under_isotropic_friction(run_dir):
