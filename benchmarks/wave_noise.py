@@ -3,7 +3,7 @@
     python benchmarks/wave_noise.py [--seconds 6] [--worms 16]
 
 A learning agent explores by adding Gaussian noise to its action every step. In wave mode
-(``WormWave-v0``) the action is the wave's ``(A, omega, k)``; this script holds the mean
+(``WormWave-v1``) the action is the wave's ``(A, omega, k)``; this script holds the mean
 action at the best wave of the baseline grid and adds noise of std ``sigma`` (in action
 units, as a PPO policy with ``log_std = log(sigma)`` does), then prints the mean speed over
 ``--worms`` worms for ``wave_time_constant`` 0 (each action at once) and 0.5 s (the

@@ -18,7 +18,7 @@ crawl_env/Worm-v0:
   learning_rate: !!float 3e-4
   policy_kwargs: "dict(log_std_init=-0.5, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
 
-crawl_env/WormWave-v0:
+crawl_env/WormWave-v1:
   n_envs: 8
   n_timesteps: !!float 6e5
   policy: 'MlpPolicy'

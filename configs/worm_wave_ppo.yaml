@@ -1,9 +1,9 @@
-# PPO on WormWave-v0: each interval the action steers the travelling wave's (amplitude,
+# PPO on WormWave-v1: each interval the action steers the travelling wave's (amplitude,
 # omega, k), which follow it with a 0.5 s lag (wave_time_constant). The lag averages the
 # per-step exploration noise (std 0.22 here) over ~10 intervals, so the wave stays coherent
 # while the policy explores; without it (wave_time_constant: 0) noise of std 0.05 on k
 # already costs the best wave ~80% of its speed and PPO stalls below half of it.
-env_id: crawl_env/WormWave-v0
+env_id: crawl_env/WormWave-v1
 env_kwargs: {}
 n_envs: 8
 vectorization: native

@@ -6,7 +6,7 @@ Importing the package registers its environment ids with Gymnasium (idempotently
 id                             body
 =============================  ==========================================================
 ``crawl_env/Worm-v0``          the overdamped worm driven by bending moments (Example 2)
-``crawl_env/WormWave-v0``      the same worm, actions are traveling-wave parameters
+``crawl_env/WormWave-v1``      the same worm, actions are traveling-wave parameters
 ``crawl_env/Sheet-v0``         the contractile finite-element sheet (Example 1)
 =============================  ==========================================================
 
@@ -26,7 +26,7 @@ __version__ = "0.1.0"
 ENV_SPECS: tuple[tuple[str, str, str | None, dict, int], ...] = (
     ("crawl_env/Worm-v0", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
      {}, 1000),
-    ("crawl_env/WormWave-v0", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
+    ("crawl_env/WormWave-v1", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
      {"action_mode": "wave"}, 1000),
     ("crawl_env/Sheet-v0", "crawl_env.envs.sheet:SheetEnv", "crawl_env.vector:SheetVectorEnv",
      {}, 200),

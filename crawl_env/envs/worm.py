@@ -114,6 +114,10 @@ class WormEnv(SingleBodyEnv):
     | render_mode         | None        | ``"rgb_array"``                                       |
 
     ## Version History
+    * ``WormWave-v1``: the wave follows the action through a first-order lag
+      (``wave_time_constant``, default 0.5 s) and is observed (+3 entries). ``Worm-v0``
+      with ``action_mode="wave"`` changed the same way (its default moments mode did not);
+      ``wave_time_constant=0`` gives the dynamics of ``WormWave-v0`` (observation aside).
     * v0: initial release.
     """
 

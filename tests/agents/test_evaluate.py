@@ -20,7 +20,7 @@ class ConstantPolicy:
 
 
 def test_wave_mode_episode_records_the_wave_in_force_and_plots_it(tmp_path):
-    env = gym.make("crawl_env/WormWave-v0", max_episode_steps=40)
+    env = gym.make("crawl_env/WormWave-v1", max_episode_steps=40)
     unwrapped = env.unwrapped
     episode = run_episode(ConstantPolicy([1.0, 0.0, 0.25]), None, env, seed=0)
     # a constant action is the constant wave: A = max_moment, omega = omega_max / 2

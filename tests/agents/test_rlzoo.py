@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 ZOO_FILE = ROOT / "configs" / "rlzoo_ppo.yml"
 MIRRORS = {
     "crawl_env/Worm-v0": "worm_ppo.yaml",
-    "crawl_env/WormWave-v0": "worm_wave_ppo.yaml",
+    "crawl_env/WormWave-v1": "worm_wave_ppo.yaml",
     "crawl_env/Sheet-v0": "sheet_ppo.yaml",
 }
 

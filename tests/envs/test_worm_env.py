@@ -1,4 +1,4 @@
-"""Worm-v0 and WormWave-v0 through the Gymnasium API."""
+"""Worm-v0 and WormWave-v1 through the Gymnasium API."""
 
 from __future__ import annotations
 
