@@ -168,50 +168,64 @@ def plot_actions(episode: dict, path: Path, unwrapped, gait: dict) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    dt = unwrapped.params.dt
     if episode["wave"] is not None:
-        wave = episode["wave"]
-        t = dt * np.arange(1, len(wave) + 1)
-        fig, axes = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
-        best = (unwrapped.max_moment, gait.get("omega"), gait.get("k"))
-        labels = ("amplitude A", "omega (rad/s)", "k (rad/L)")
-        for ax, values, label, reference in zip(axes, wave.T, labels, best, strict=True):
-            ax.plot(t, values, lw=1, color="tab:blue", label="policy")
-            if reference is not None:
-                ax.axhline(reference, ls="--", color="k", lw=1, label="best open-loop wave")
-            ax.set_ylabel(label)
-        axes[0].legend(loc="best")
-        axes[0].set_title("the wave in force (wave mode)")
-        axes[-1].set_xlabel("t (s)")
+        fig = plot_wave(plt, episode["wave"], unwrapped, gait)
     else:
-        actions = episode["actions"][-ACTION_WINDOW:]
-        start = (len(episode["actions"]) - len(actions)) * dt
-        sheet = hasattr(unwrapped.params, "n_bands")
-        first = 0 if sheet else 1  # the worm's action j is the moment at node j + 1
-        fig, ax = plt.subplots(figsize=(8, 4))
-        image = ax.imshow(
-            actions.T,
-            aspect="auto",
-            cmap="RdBu_r",
-            vmin=-1.0,
-            vmax=1.0,
-            interpolation="nearest",
-            extent=(start, start + len(actions) * dt, first + actions.shape[1] - 0.5, first - 0.5),
-        )
-        fig.colorbar(image, ax=ax, label="action")
-        ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-        ax.set_xlabel("t" if sheet else "t (s)")
-        if sheet:
-            bands = unwrapped.params.n_bands
-            ax.set_ylabel(f"bands 0-{bands - 1}: contraction; then friction")
-            if actions.shape[1] > bands:
-                ax.axhline(bands - 0.5, color="k", lw=1)
-        else:
-            ax.set_ylabel("moment at node i (head at top)")
-        ax.set_title(f"actions over the last {len(actions)} control steps")
+        fig = plot_kymograph(plt, episode["actions"], unwrapped)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_wave(plt, wave: np.ndarray, unwrapped, gait: dict):
+    """Figure: amplitude, omega and k of the wave in force ``wave: (steps, 3)`` over time."""
+    t = unwrapped.params.dt * np.arange(1, len(wave) + 1)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+    best = (unwrapped.max_moment, gait.get("omega"), gait.get("k"))
+    labels = ("amplitude A", "omega (rad/s)", "k (rad/L)")
+    for ax, values, label, reference in zip(axes, wave.T, labels, best, strict=True):
+        ax.plot(t, values, lw=1, color="tab:blue", label="policy")
+        if reference is not None:
+            ax.axhline(reference, ls="--", color="k", lw=1, label="best open-loop wave")
+        ax.set_ylabel(label)
+    axes[0].legend(loc="best")
+    axes[0].set_title("the wave in force (wave mode)")
+    axes[-1].set_xlabel("t (s)")
+    return fig
+
+
+def plot_kymograph(plt, actions: np.ndarray, unwrapped):
+    """Figure: the last ``ACTION_WINDOW`` rows of ``actions: (steps, n_act)`` as an image."""
+    from matplotlib.ticker import MaxNLocator
+
+    dt = unwrapped.params.dt
+    window = actions[-ACTION_WINDOW:]
+    start = (len(actions) - len(window)) * dt
+    sheet = hasattr(unwrapped.params, "n_bands")
+    first = 0 if sheet else 1  # the worm's action j is the moment at node j + 1
+    fig, ax = plt.subplots(figsize=(8, 4))
+    end, rows = start + len(window) * dt, window.shape[1]
+    image = ax.imshow(
+        window.T,
+        aspect="auto",
+        cmap="RdBu_r",
+        vmin=-1.0,
+        vmax=1.0,
+        interpolation="nearest",
+        extent=(start, end, first + rows - 0.5, first - 0.5),
+    )
+    fig.colorbar(image, ax=ax, label="action")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("t" if sheet else "t (s)")
+    if sheet:
+        bands = unwrapped.params.n_bands
+        ax.set_ylabel(f"bands 0-{bands - 1}: contraction; then friction")
+        if rows > bands:
+            ax.axhline(bands - 0.5, color="k", lw=1)
+    else:
+        ax.set_ylabel("moment at node i (head at top)")
+    ax.set_title(f"actions over the last {len(window)} control steps")
+    return fig
 
 
 def write_gif(frames: list[np.ndarray], path: Path, fps: int) -> None:
@@ -284,4 +298,4 @@ def print_summary(cfg: ExperimentConfig, summary: dict, episodes: int, plot_path
             f"{100 * change:.3f}% ({verdict}); the baseline's by "
             f"{100 * summary['verify_baseline_relative_change']:.3f}%"
         )
-    print(f"  track plot  {plot_path}")
+    print(f"  plots       {plot_path}, {plot_path.with_name('eval_actions.png').name}")
