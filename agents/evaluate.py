@@ -43,8 +43,9 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
         obs, _, terminated, truncated, _ = env.step(action)
         done = terminated or truncated
         track.append(unwrapped.centroid)
-        if getattr(unwrapped, "wave_parameters", None) is not None:
-            waves.append(unwrapped.wave_parameters)
+        wave = getattr(unwrapped, "wave_parameters", None)
+        if wave is not None:
+            waves.append(wave)
         if len(actions) % SNAPSHOT_EVERY == 0:
             snapshots.append(unwrapped.positions)
         if env.render_mode == "rgb_array" and len(actions) <= GIF_FRAMES:
@@ -92,7 +93,8 @@ def refined_kwargs(cfg: ExperimentConfig) -> dict:
 def evaluate_policy(
     model, obs_normalizer, cfg: ExperimentConfig, episodes: int, seed: int, render: bool = False
 ) -> dict:
-    """Run ``episodes`` deterministic episodes (seeds ``seed, seed+1, ...``); summary + episodes."""
+    """Run ``episodes`` deterministic episodes (seeds ``seed, seed+1, ...``); returns the
+    summary, the episodes and the unwrapped env they ran in."""
     env = gym.make(cfg.env_id, render_mode="rgb_array" if render else None, **cfg.env_kwargs)
     results = [run_episode(model, obs_normalizer, env, seed + i) for i in range(episodes)]
     displacement = np.array([r["displacement"] for r in results])
@@ -105,7 +107,7 @@ def evaluate_policy(
         "episode_steps": results[0]["steps"],
         "episode_seconds": results[0]["steps"] * env.unwrapped.params.dt,
     }
-    return {"summary": summary, "episodes": results}
+    return {"summary": summary, "episodes": results, "env": env.unwrapped}
 
 
 def load_run(path: Path) -> tuple[PPO, VecNormalize | None, ExperimentConfig, Path]:
@@ -263,12 +265,10 @@ def main(args) -> dict:
         )
     plot_path = run_dir / "eval_track.png"
     plot_track(first, plot_path, f"{cfg.env_id}: {first['speed']:.3f} L/s")
-    unwrapped = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped
+    unwrapped = result["env"]
     plot_actions(first, run_dir / "eval_actions.png", unwrapped, gait)
     if args.video:
-        write_gif(
-            first["frames"], run_dir / "eval.gif", gym.make(cfg.env_id).metadata["render_fps"]
-        )
+        write_gif(first["frames"], run_dir / "eval.gif", unwrapped.metadata["render_fps"])
     (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
     if args.json:
         print(json.dumps(summary, indent=2))
