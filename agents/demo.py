@@ -1,6 +1,6 @@
 """Open-loop demo: the paper's gait on Worm-v0, its speed, and a picture of the worm.
 
-    python -m agents.demo --out out/demo
+python -m agents.demo --out out/demo
 """
 
 from __future__ import annotations

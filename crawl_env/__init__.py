@@ -24,12 +24,27 @@ __version__ = "0.1.0"
 
 # (id, entry point, vector entry point or None, default kwargs, max_episode_steps)
 ENV_SPECS: tuple[tuple[str, str, str | None, dict, int], ...] = (
-    ("crawl_env/Worm-v0", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
-     {}, 1000),
-    ("crawl_env/WormWave-v1", "crawl_env.envs.worm:WormEnv", "crawl_env.vector:WormVectorEnv",
-     {"action_mode": "wave"}, 1000),
-    ("crawl_env/Sheet-v0", "crawl_env.envs.sheet:SheetEnv", "crawl_env.vector:SheetVectorEnv",
-     {}, 200),
+    (
+        "crawl_env/Worm-v0",
+        "crawl_env.envs.worm:WormEnv",
+        "crawl_env.vector:WormVectorEnv",
+        {},
+        1000,
+    ),
+    (
+        "crawl_env/WormWave-v1",
+        "crawl_env.envs.worm:WormEnv",
+        "crawl_env.vector:WormVectorEnv",
+        {"action_mode": "wave"},
+        1000,
+    ),
+    (
+        "crawl_env/Sheet-v0",
+        "crawl_env.envs.sheet:SheetEnv",
+        "crawl_env.vector:SheetVectorEnv",
+        {},
+        200,
+    ),
 )
 
 

@@ -56,8 +56,12 @@ def reference_trajectory(params: WormParams, seconds: float, **gait) -> np.ndarr
         moments = np.zeros(params.n_nodes)
         moments[1:-1] = gait_moments(params, step, **gait)
         sol = solve_ivp(
-            _velocity(params, moments), (0.0, params.dt), x, method="Radau",
-            rtol=1e-9, atol=1e-12,
+            _velocity(params, moments),
+            (0.0, params.dt),
+            x,
+            method="Radau",
+            rtol=1e-9,
+            atol=1e-12,
         )
         x = sol.y[:, -1]
     return x.reshape(params.n_nodes, 2)

@@ -122,6 +122,11 @@ class SheetEnv(SingleBodyEnv):
             return None
         mesh, batch = self.sheet.mesh, self._batch
         return render_sheet(
-            self.positions, mesh.triangles, mesh.element_band, batch.contraction[0],
-            batch.friction[0], self.params.max_contraction, self.params.length,
+            self.positions,
+            mesh.triangles,
+            mesh.element_band,
+            batch.contraction[0],
+            batch.friction[0],
+            self.params.max_contraction,
+            self.params.length,
         )

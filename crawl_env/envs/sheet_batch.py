@@ -121,8 +121,15 @@ class SheetBatch:
         num = check_int("num_envs", num_worms, 1)
         self.n_substeps = check_int("n_substeps", n_substeps, 1)
         self.params = SheetParams(
-            nx=nx, ny=ny, n_bands=n_bands, length=length, youngs_modulus=youngs_modulus,
-            poisson_ratio=poisson_ratio, mu=mu, dt=dt, max_contraction=max_contraction,
+            nx=nx,
+            ny=ny,
+            n_bands=n_bands,
+            length=length,
+            youngs_modulus=youngs_modulus,
+            poisson_ratio=poisson_ratio,
+            mu=mu,
+            dt=dt,
+            max_contraction=max_contraction,
             min_friction=min_friction,
         )
         if not isinstance(friction_control, (bool, np.bool_)):
@@ -155,10 +162,23 @@ class SheetBatch:
     def _observation_box(self) -> spaces.Box:
         """Bounds of ``SheetEnv``'s observation table; ``UNBOUNDED`` stands in for infinity."""
         n_bands, p = self.params.n_bands, self.params
-        low = np.concatenate([np.full(2 * n_bands, -UNBOUNDED), np.zeros(2 * n_bands),
-                              np.full(2, -UNBOUNDED), np.full(2, -2.0)])
-        high = np.concatenate([np.full(2 * n_bands, UNBOUNDED), np.full(n_bands, p.max_contraction),
-                               np.ones(n_bands), np.full(2, UNBOUNDED), np.full(2, 2.0)])
+        low = np.concatenate(
+            [
+                np.full(2 * n_bands, -UNBOUNDED),
+                np.zeros(2 * n_bands),
+                np.full(2, -UNBOUNDED),
+                np.full(2, -2.0),
+            ]
+        )
+        high = np.concatenate(
+            [
+                np.full(2 * n_bands, UNBOUNDED),
+                np.full(n_bands, p.max_contraction),
+                np.ones(n_bands),
+                np.full(2, UNBOUNDED),
+                np.full(2, 2.0),
+            ]
+        )
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
     def reset(self, index: int, rng: np.random.Generator) -> None:

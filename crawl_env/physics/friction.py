@@ -40,9 +40,7 @@ def resolve_friction(
     (0.5, 1.0)
     """
     if friction not in FRICTION_PRESETS:
-        raise ValueError(
-            f"friction must be one of {sorted(FRICTION_PRESETS)}, got {friction!r}"
-        )
+        raise ValueError(f"friction must be one of {sorted(FRICTION_PRESETS)}, got {friction!r}")
     preset_t, preset_n = FRICTION_PRESETS[friction]
     mu_t = preset_t if mu_t is None else check_positive("mu_t", mu_t)
     mu_n = preset_n if mu_n is None else check_positive("mu_n", mu_n)

@@ -126,8 +126,9 @@ class SheetParams:
         check_int("n_bands", self.n_bands, 1, self.nx)
         check_positive("length", self.length)
         check_positive("youngs_modulus", self.youngs_modulus)
-        check_real("poisson_ratio", self.poisson_ratio, low=-1.0, high=0.5, low_open=True,
-                   high_open=True)
+        check_real(
+            "poisson_ratio", self.poisson_ratio, low=-1.0, high=0.5, low_open=True, high_open=True
+        )
         check_positive("mu", self.mu)
         check_positive("dt", self.dt)
         check_real("max_contraction", self.max_contraction, low=0.0, high=1.0, high_open=True)
@@ -318,8 +319,14 @@ class Sheet:
         """
         n_bands = self.params.n_bands
         out = np.empty(self._measure_operator.shape[0] + 2)
-        _measure(self._measure_operator, self._measure_offset, self._band_area,
-                 np.asarray(u, dtype=np.float64), np.asarray(friction, dtype=np.float64), out)
+        _measure(
+            self._measure_operator,
+            self._measure_offset,
+            self._band_area,
+            np.asarray(u, dtype=np.float64),
+            np.asarray(friction, dtype=np.float64),
+            out,
+        )
         return out[: 2 * n_bands], out[2 * n_bands : 2 * n_bands + 2], out[-2:]
 
     def band_strain_operator(self) -> np.ndarray:

@@ -123,8 +123,10 @@ def implicit_step(
                 shift[i] += m * band_shift[b, i]
                 work[i] += eps * band_forces[b, i]
         for i in range(n):
-            q_old = (gather_value[i, 0] * u_old[s, gather_index[i, 0]]
-                     + gather_value[i, 1] * u_old[s, gather_index[i, 1]])
+            q_old = (
+                gather_value[i, 0] * u_old[s, gather_index[i, 0]]
+                + gather_value[i, 1] * u_old[s, gather_index[i, 1]]
+            )
             work[i] += shift[i] * q_old
         if np.array_equal(friction[s], factor_friction):
             forward_substitute(factor, work)
@@ -133,5 +135,7 @@ def implicit_step(
             factor_friction[:] = friction[s]
         back_substitute(factor, work)
         for i in range(n):
-            u_new[s, i] = (scatter_value[i, 0] * work[scatter_index[i, 0]]
-                           + scatter_value[i, 1] * work[scatter_index[i, 1]])
+            u_new[s, i] = (
+                scatter_value[i, 0] * work[scatter_index[i, 0]]
+                + scatter_value[i, 1] * work[scatter_index[i, 1]]
+            )

@@ -97,8 +97,10 @@ def strain_operators(mesh: SheetMesh) -> np.ndarray:
 def plane_stress_elasticity(youngs_modulus: float, poisson_ratio: float) -> np.ndarray:
     """``(3, 3)`` plane-stress matrix ``C`` with ``sigma = C eps`` in Voigt order."""
     nu = poisson_ratio
-    return youngs_modulus / (1.0 - nu**2) * np.array(
-        [[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]]
+    return (
+        youngs_modulus
+        / (1.0 - nu**2)
+        * np.array([[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]])
     )
 
 
@@ -113,9 +115,7 @@ def stiffness_matrix(mesh: SheetMesh, elasticity: np.ndarray) -> sp.csr_matrix:
     return k.tocsr()
 
 
-def band_contraction_forces(
-    mesh: SheetMesh, elasticity: np.ndarray, n_bands: int
-) -> np.ndarray:
+def band_contraction_forces(mesh: SheetMesh, elasticity: np.ndarray, n_bands: int) -> np.ndarray:
     """``(n_bands, n_dofs)`` nodal forces ``F_j`` of a unit isotropic eigenstrain in band ``j``.
 
     The eigenstrain ``eps_c I`` adds ``C (eps_c, eps_c, 0)`` to the stress, hence the internal
@@ -167,10 +167,14 @@ def mirror_basis(nx: int, ny: int) -> sp.csr_matrix:
     anti_x, anti_y = n_half + offset, n_half + offset + 1 - mid
     keep = ~mid
     entries = [  # (rows, columns, values) of each family of basis vectors
-        (2 * node, sym_x, s), (2 * image, sym_x, s),
-        (2 * node[keep] + 1, sym_y[keep], s[keep]), (2 * image[keep] + 1, sym_y[keep], -s[keep]),
-        (2 * node[keep], anti_x[keep], s[keep]), (2 * image[keep], anti_x[keep], -s[keep]),
-        (2 * node + 1, anti_y, s), (2 * image + 1, anti_y, s),
+        (2 * node, sym_x, s),
+        (2 * image, sym_x, s),
+        (2 * node[keep] + 1, sym_y[keep], s[keep]),
+        (2 * image[keep] + 1, sym_y[keep], -s[keep]),
+        (2 * node[keep], anti_x[keep], s[keep]),
+        (2 * image[keep], anti_x[keep], -s[keep]),
+        (2 * node + 1, anti_y, s),
+        (2 * image + 1, anti_y, s),
     ]
     rows, cols, vals = (np.concatenate(part) for part in zip(*entries, strict=True))
     return sp.coo_matrix((vals, (rows, cols)), shape=(n_dofs, n_dofs)).tocsr()

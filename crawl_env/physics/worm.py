@@ -360,8 +360,20 @@ def _advance_serial(
     """``_advance_one`` for each worm of the batch, on this thread."""
     for w in range(x.shape[0]):
         _advance_one(
-            x[w], moments[w], dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
-            max_halvings, out[w], stats[w],
+            x[w],
+            moments[w],
+            dt,
+            n_substeps,
+            l0,
+            k_s,
+            k_b,
+            mu_t,
+            mu_n,
+            tol,
+            max_iter,
+            max_halvings,
+            out[w],
+            stats[w],
         )
 
 
@@ -379,6 +391,18 @@ def _advance_parallel(
     """
     for w in prange(x.shape[0]):
         _advance_one(
-            x[w], moments[w], dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
-            max_halvings, out[w], stats[w],
+            x[w],
+            moments[w],
+            dt,
+            n_substeps,
+            l0,
+            k_s,
+            k_b,
+            mu_t,
+            mu_n,
+            tol,
+            max_iter,
+            max_halvings,
+            out[w],
+            stats[w],
         )

@@ -57,8 +57,11 @@ def _lever(arm, l_min):
     u = abs(arm) / l_min
     sign = 1.0 if arm >= 0.0 else -1.0
     inv2 = 1.0 / (l_min * l_min)
-    return arm * (3.0 - 2.0 * u) * inv2, (3.0 - 4.0 * u) * inv2, u * u * (3.0 - 2.0 * u), (
-        sign * 6.0 * u * (1.0 - u) / l_min
+    return (
+        arm * (3.0 - 2.0 * u) * inv2,
+        (3.0 - 4.0 * u) * inv2,
+        u * u * (3.0 - 2.0 * u),
+        (sign * 6.0 * u * (1.0 - u) / l_min),
     )
 
 
@@ -394,8 +397,16 @@ def add_friction_jacobian(x, disp, mu_t, mu_n, l0, jac):
     dmu = mu_n - mu_t
     for i in range(n_nodes):
         tx, ty, p00, p01, p11, lo, hi = _chord(x, i, n_nodes, d_min)
-        _add_block(jac, i, i, 1.0, mu_n - dmu * tx * tx, -dmu * tx * ty,
-                   -dmu * tx * ty, mu_n - dmu * ty * ty)
+        _add_block(
+            jac,
+            i,
+            i,
+            1.0,
+            mu_n - dmu * tx * tx,
+            -dmu * tx * ty,
+            -dmu * tx * ty,
+            mu_n - dmu * ty * ty,
+        )
         if dmu == 0.0:
             continue
         ux = disp[i, 0]

@@ -117,10 +117,21 @@ def test_out_of_range_actions_are_clipped():
 @pytest.mark.parametrize(
     ("name", "value"),
     [
-        ("nx", 0), ("ny", -1), ("n_bands", 0), ("n_bands", 13), ("length", -1.0),
-        ("youngs_modulus", 0.0), ("poisson_ratio", 0.5), ("mu", -1.0), ("dt", 0.0),
-        ("max_contraction", -0.5), ("min_friction", 2.0), ("friction_control", "yes"),
-        ("reset_noise_scale", -1.0), ("ctrl_cost_weight", -1.0), ("render_mode", "human"),
+        ("nx", 0),
+        ("ny", -1),
+        ("n_bands", 0),
+        ("n_bands", 13),
+        ("length", -1.0),
+        ("youngs_modulus", 0.0),
+        ("poisson_ratio", 0.5),
+        ("mu", -1.0),
+        ("dt", 0.0),
+        ("max_contraction", -0.5),
+        ("min_friction", 2.0),
+        ("friction_control", "yes"),
+        ("reset_noise_scale", -1.0),
+        ("ctrl_cost_weight", -1.0),
+        ("render_mode", "human"),
     ],
 )
 def test_bad_arguments_raise_value_error_naming_the_parameter(name, value):

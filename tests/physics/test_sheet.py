@@ -144,10 +144,22 @@ def test_all_bands_lifted_keeps_the_state_finite_without_warnings(sheet):
 @pytest.mark.parametrize(
     ("name", "value"),
     [
-        ("nx", 0), ("ny", 0), ("nx", 2.5), ("n_bands", 0), ("n_bands", 13), ("length", 0.0),
-        ("youngs_modulus", -1.0), ("poisson_ratio", 0.5), ("poisson_ratio", -1.0),
-        ("mu", 0.0), ("dt", 0.0), ("dt", float("nan")), ("max_contraction", -0.1),
-        ("max_contraction", 1.0), ("min_friction", -0.1), ("min_friction", 1.5),
+        ("nx", 0),
+        ("ny", 0),
+        ("nx", 2.5),
+        ("n_bands", 0),
+        ("n_bands", 13),
+        ("length", 0.0),
+        ("youngs_modulus", -1.0),
+        ("poisson_ratio", 0.5),
+        ("poisson_ratio", -1.0),
+        ("mu", 0.0),
+        ("dt", 0.0),
+        ("dt", float("nan")),
+        ("max_contraction", -0.1),
+        ("max_contraction", 1.0),
+        ("min_friction", -0.1),
+        ("min_friction", 1.5),
     ],
 )
 def test_bad_sheet_parameters_raise_value_error_naming_the_parameter(name, value):

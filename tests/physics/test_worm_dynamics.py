@@ -79,8 +79,7 @@ def test_paper_gait_matches_converged_solve_ivp_within_2_percent(paper_reference
 def test_time_stepping_converges_at_second_order(paper_reference):
     ref = paper_reference
     errors = [
-        np.abs(run_gait(WormParams(n_substeps=n), 6.0, **PAPER_GAIT) - ref).max()
-        for n in (1, 2, 4)
+        np.abs(run_gait(WormParams(n_substeps=n), 6.0, **PAPER_GAIT) - ref).max() for n in (1, 2, 4)
     ]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 1.7) & (orders < 2.4)), (errors, orders)
