@@ -2,29 +2,44 @@
 
     python benchmarks/throughput.py [--steps 3000] [--skip-sb3]
 
-Prints four tables:
+Prints five tables:
 
-1. single envs through ``gym.make`` (the wrappers a user gets), random actions;
-2. batches: crawl_env's native vector envs at 16 / 64 / 256 envs against Swimmer-v5 in
-   Gymnasium's ``SyncVectorEnv`` (the only batching MuJoCo's Swimmer has);
+1. single envs through ``gym.make`` (the wrappers a user gets), Worm-v0 under three kinds
+   of actions: a fresh random action every step, the best grid wave (moments that flip sign
+   every two steps, the hardest gait for the solver) and random bang-bang moments;
+2. batches: crawl_env's native vector envs at 1 / 16 / 64 / 256 envs under the same three
+   kinds of actions, against Swimmer-v5 in Gymnasium's ``SyncVectorEnv`` (the only
+   batching MuJoCo's Swimmer has);
 3. SB3 rollout collection (PPO ``collect_rollouts``) through ``agents.vec_env.SB3VecEnv``
    against ``DummyVecEnv`` over single envs, 16 envs each;
-4. where a worm step's time goes: the kernel's share, Newton iterations per step, and the
-   cost of each piece of one Newton iteration (residual, Jacobian, banded LU, solve).
+4. where a Worm-v0 step goes: microseconds per step in each phase of the solver (residuals,
+   Newton matrices, factorisations, solves) from the counts the kernel reports and the cost
+   of each piece, the rest of the kernel, the env around it, and the flops each piece does
+   against the machine's scalar and vector peaks;
+5. the distribution of step times (median, 99th percentile, max) of a native vector env of
+   16 worms at the defaults and at two extreme settings (``max_moment=100``; ``mu_t=1,
+   mu_n=1e-6``), with the fraction of worm steps that failed within the solver's caps.
 
 Swimmer needs ``pip install "gymnasium[mujoco]"`` (``make bench`` installs it). Each row
-is timed after a warm-up (compiled kernels, caches); rates are steps of one env per second.
+is timed after a warm-up (compiled kernels, caches); rates are env steps per second, all
+envs of a batch together. The machine's load (``os.getloadavg``) is printed first: on a
+shared machine, compare rows as ratios within one run.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import time
 
 import gymnasium as gym
 import numpy as np
 
 import crawl_env
+
+BEST_WAVE = (10.0 * math.pi, 9.163)  # omega (rad/s), k (rad/L): agents.baseline.best_gait
+ACTION_KINDS = ("random", "wave", "bang-bang")
 
 
 def timed(step, n: int) -> float:
@@ -37,27 +52,58 @@ def timed(step, n: int) -> float:
     return time.perf_counter() - start
 
 
-def single_rate(env_id: str, steps: int) -> float:
+def worm_actions(kind: str, n_actions: int, dt: float, batch: int | None = None):
+    """``actions(i)`` for control step ``i``: moments-mode actions of one kind, ``(n_act,)``
+    or ``(batch, n_act)``."""
+    rng = np.random.default_rng(0)
+    shape = (256, n_actions) if batch is None else (256, batch, n_actions)
+    if kind == "random":
+        table = rng.uniform(-1, 1, shape).astype(np.float32)
+    elif kind == "bang-bang":
+        table = np.sign(rng.uniform(-1, 1, shape)).astype(np.float32)
+    else:
+        omega, k = BEST_WAVE
+        s = np.arange(1, n_actions + 1) / (n_actions + 1)  # interior arc lengths, L = 1
+        t = (np.arange(256) + 0.5) * dt
+        wave = np.sin(omega * t[:, None] - k * s[None, :]).astype(np.float32)
+        table = wave if batch is None else np.repeat(wave[:, None], batch, axis=1)
+    return lambda i: table[i % 256]
+
+
+def single_rate(env_id: str, steps: int, kind: str = "random") -> float:
     env = gym.make(env_id)
     env.reset(seed=0)
     env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(64)]
+    if kind == "random":
+        samples = [env.action_space.sample() for _ in range(64)]
+
+        def action(i):
+            return samples[i % 64]
+    else:
+        action = worm_actions(kind, env.action_space.shape[0], env.unwrapped.params.dt)
 
     def step(i):
-        *_, terminated, truncated, _ = env.step(actions[i % 64])
+        *_, terminated, truncated, _ = env.step(action(i))
         if terminated or truncated:
             env.reset()
 
     return steps / timed(step, steps)
 
 
-def vector_rate(env, steps: int) -> float:
+def vector_rate(env, steps: int, kind: str = "random") -> float:
     """Env steps per second of a Gymnasium vector env (autoresetting itself)."""
     env.reset(seed=0)
     env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(16)]
+    if kind == "random":
+        samples = [env.action_space.sample() for _ in range(16)]
+
+        def action(i):
+            return samples[i % 16]
+    else:
+        n_act = env.single_action_space.shape[0]
+        action = worm_actions(kind, n_act, env.unwrapped.core.params.dt, env.num_envs)
     calls = max(4, steps // env.num_envs)
-    return calls * env.num_envs / timed(lambda i: env.step(actions[i % 16]), calls)
+    return calls * env.num_envs / timed(lambda i: env.step(action(i)), calls)
 
 
 def sb3_rollout_rate(venv, n_steps: int = 128) -> float:
@@ -76,75 +122,122 @@ def sb3_rollout_rate(venv, n_steps: int = 128) -> float:
 
 def print_table(title: str, rows: list[tuple[str, float]], reference: float | None) -> None:
     print(f"\n{title}")
-    print(f"{'':44s} {'env steps/s':>12s} {'x Swimmer-v5':>13s}")
+    print(f"{'':52s} {'env steps/s':>12s} {'x Swimmer-v5':>13s}")
     for name, rate in rows:
         ratio = f"{rate / reference:13.2f}" if reference else f"{'-':>13s}"
-        print(f"{name:44s} {rate:12,.0f} {ratio}")
+        print(f"{name:52s} {rate:12,.0f} {ratio}")
 
 
 def profile_worm(steps: int) -> None:
-    """Where a Worm-v0 step's time goes, and the cost of one Newton iteration's pieces."""
+    """Where a Worm-v0 step goes: phases of the solver, the env around it, flops."""
+    from worm_pieces import piece_costs  # beside this script
+
     from crawl_env.physics import worm as physics
-    from crawl_env.physics.banded import lu_factor_banded, lu_solve_banded
-    from crawl_env.physics.worm_forces import add_internal_forces, add_internal_jacobian
 
     env = gym.make("crawl_env/Worm-v0").unwrapped
     env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, (steps, 19))
-    iterations = []
+    action = worm_actions("random", 19, env.params.dt)
+    counts = []
 
     def env_step(i):
-        _, _, _, _, info = env.step(actions[i])
-        iterations.append(info["newton_iterations"])
+        env.step(action(i))
+        counts.append(env._batch.stats[0].copy())
 
     env_seconds = timed(env_step, steps) / steps
     batch = env._batch
     p = batch.params
     x, out = batch.positions.copy(), np.empty_like(batch.positions)
-    moments = np.zeros((1, p.n_nodes))
+    moments, friction = np.zeros((1, p.n_nodes)), np.ones((1, p.n_nodes))
+    stats = np.zeros((1, physics.N_STATS), dtype=np.int64)
 
     def kernel_step(i):
-        moments[0, 1:-1] = actions[i]
-        physics.advance(p, x, moments, out, batch.stats)
+        moments[0, 1:-1] = action(i)
+        physics.advance(p, x, moments, friction, out, stats)
+        x[:] = out
 
     kernel_seconds = timed(kernel_step, steps) / steps
-    its = float(np.mean(iterations))
-    n = p.n_nodes
-    xw, m = x[0], moments[0]
-    forces, jac = np.zeros((n, 2)), np.zeros((2 * n, 2 * n))
-    da, db = np.zeros((3, 2, 2)), np.zeros((3, 2, 2))
-    add_internal_jacobian(
-        xw, m, p.rest_length, p.stretch_stiffness, p.bend_stiffness, 1.0, jac, da, db
-    )
-    jac += np.eye(2 * n)
-    lu, piv, rhs = jac.copy(), np.zeros(2 * n, dtype=np.int64), np.ones(2 * n)
-    pieces = {
-        "residual (forces + friction)": lambda i: add_internal_forces(
-            xw, m, p.rest_length, p.stretch_stiffness, p.bend_stiffness, forces
-        ),
-        "analytic Jacobian assembly": lambda i: add_internal_jacobian(
-            xw, m, p.rest_length, p.stretch_stiffness, p.bend_stiffness, 1.0, jac, da, db
-        ),
-        "banded LU factorisation (42 x 42, 5 + 5)": lambda i: (
-            lu.__setitem__(slice(None), jac),
-            lu_factor_banded(lu, piv, 5, 5),
-        ),
-        "banded LU solve": lambda i: lu_solve_banded(lu, piv, rhs, 5, 5),
-    }
-    print("\nWhere a Worm-v0 step goes (defaults, random actions)")
-    print(f"  env.step (unwrapped)            {env_seconds * 1e6:8.1f} us")
+    per_step = np.mean(np.array(counts), axis=0)
+    updates = per_step[physics.ITERATIONS]
+    n_fac = per_step[physics.FACTORIZATIONS]
+    n_res = per_step[physics.RESIDUALS]
+    costs = piece_costs(p, x[0], moments[0])
+    phases = [
+        ("residuals (geometry, forces, friction)", n_res, "residual"),
+        ("Newton matrices (analytic Jacobian)", n_fac, "matrix"),
+        ("banded LU factorisations", n_fac, "factor"),
+        ("banded solves", updates, "solve"),
+    ]
+    ghz = cpu_ghz()
     print(
-        f"  physics kernel                  {kernel_seconds * 1e6:8.1f} us "
-        f"({kernel_seconds / env_seconds:.0%} of the step)"
+        f"\nWhere a Worm-v0 step goes (defaults, random actions; {p.n_substeps} graded SDIRK2 "
+        f"substeps x 2 stages: {updates:.1f} Newton updates, {n_fac:.1f} factorisations, "
+        f"{n_res:.1f} residuals per step)"
     )
+    print(f"{'':42s} {'us/step':>8s} {'share':>6s} {'us each':>8s} {'flops':>7s} {'Gflop/s':>8s}")
+    attributed = 0.0
+    for name, count, key in phases:
+        each, flops = costs[key]  # microseconds, flops of one call
+        total = count * each
+        attributed += total
+        print(
+            f"  {name:40s} {total:8.1f} {total / (env_seconds * 1e6):6.0%} {each:8.2f} "
+            f"{flops:7,d} {flops / each / 1e3:8.2f}"
+        )
+    other = kernel_seconds * 1e6 - attributed
+    print(f"  {'rest of the kernel (stages, copies, call)':40s} {other:8.1f} "
+          f"{other / (env_seconds * 1e6):6.0%}")  # fmt: skip
+    overhead = (env_seconds - kernel_seconds) * 1e6
+    print(f"  {'env around the kernel (actions, obs, info)':40s} {overhead:8.1f} "
+          f"{overhead / (env_seconds * 1e6):6.0%}")  # fmt: skip
+    print(f"  {'env.step (unwrapped)':40s} {env_seconds * 1e6:8.1f}")
+    flops = sum(costs[key][1] * count for _, count, key in phases)
+    achieved = flops / (kernel_seconds * 1e9)
+    scalar, vector = 4.0 * ghz, 32.0 * ghz  # 2 FMA ports: 2 x 2 flops scalar, x 8 lanes
     print(
-        f"  Newton iterations per step      {its:8.1f} ({p.n_substeps} SDIRK2 substeps x 2 stages)"
+        f"  {flops:,.0f} flops per step in {kernel_seconds * 1e6:.1f} us: {achieved:.2f} Gflop/s, "
+        f"{achieved / scalar:.0%} of the scalar peak ({scalar:.1f} Gflop/s at {ghz:.1f} GHz), "
+        f"{achieved / vector:.1%} of the AVX-512 peak ({vector:.0f})"
     )
-    print(f"  kernel time per iteration       {kernel_seconds / its * 1e6:8.2f} us")
-    for name, fn in pieces.items():
-        seconds = timed(fn, 20000) / 20000
-        print(f"    {name:38s} {seconds * 1e6:6.2f} us (numba call overhead included)")
+
+
+def cpu_ghz() -> float:
+    """Nominal clock from /proc/cpuinfo (2.6 GHz if unknown)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("cpu MHz"):
+                    return float(line.split(":")[1]) / 1e3
+    except OSError:
+        pass
+    return 2.6
+
+
+def step_time_distribution(steps: int) -> None:
+    """Median, 99th percentile and max of env.step for 16 worms, three settings."""
+    settings = [
+        ("defaults", {}),
+        ("max_moment=100", {"max_moment": 100.0}),
+        ("mu_t=1, mu_n=1e-6", {"mu_t": 1.0, "mu_n": 1e-6}),
+    ]
+    print("\nStep times of a native vector env of 16 worms, random actions")
+    print(f"{'':24s} {'median ms':>10s} {'p99 ms':>8s} {'max ms':>8s} {'failed':>8s}")
+    for name, kwargs in settings:
+        env = gym.make_vec("crawl_env/Worm-v0", num_envs=16, **kwargs)
+        env.reset(seed=0)
+        env.action_space.seed(0)
+        times, failed = [], 0
+        for i in range(steps + 10):
+            start = time.perf_counter()
+            env.step(env.action_space.sample())
+            if i >= 10:
+                times.append(time.perf_counter() - start)
+                failed += int(env.unwrapped.core.failed.sum())
+        t = np.array(times) * 1e3
+        share = failed / (16 * steps)
+        print(
+            f"{name:24s} {np.median(t):10.2f} {np.percentile(t, 99):8.2f} {t.max():8.2f} "
+            f"{share:8.1%}"
+        )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -152,6 +245,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--steps", type=int, default=3000, help="timed steps per row")
     parser.add_argument("--skip-sb3", action="store_true", help="skip the SB3 rollout table")
     args = parser.parse_args(argv)
+    load = os.getloadavg()
+    print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores")
     try:
         swimmer = single_rate("Swimmer-v5", args.steps)
     except (gym.error.DependencyNotInstalled, ImportError) as err:
@@ -159,18 +254,33 @@ def main(argv: list[str] | None = None) -> None:
         swimmer = None
 
     singles = [("Swimmer-v5 (MuJoCo)", swimmer)] if swimmer else []
-    singles += [(env_id, single_rate(env_id, args.steps)) for env_id in crawl_env.ENV_IDS]
+    singles += [
+        (f"crawl_env/Worm-v0, {kind}", single_rate("crawl_env/Worm-v0", args.steps, kind))
+        for kind in ACTION_KINDS
+    ]
+    singles += [
+        (f"{env_id}, random", single_rate(env_id, args.steps))
+        for env_id in crawl_env.ENV_IDS
+        if env_id != "crawl_env/Worm-v0"
+    ]
     print_table("Single env (gym.make)", singles, swimmer)
 
     batches = []
     if swimmer:
         sync = gym.make_vec("Swimmer-v5", num_envs=16, vectorization_mode="sync")
         batches.append(("Swimmer-v5, SyncVectorEnv x 16", vector_rate(sync, args.steps * 4)))
-    vector_ids = [i for i in crawl_env.ENV_IDS if gym.spec(i).vector_entry_point]
-    for env_id in vector_ids:
-        for n in (16, 64, 256):
-            env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
-            batches.append((f"{env_id}, native x {n}", vector_rate(env, args.steps * 4)))
+    for n in (1, 16, 64, 256):
+        for kind in ACTION_KINDS:
+            env = gym.make_vec("crawl_env/Worm-v0", num_envs=n)
+            rate = vector_rate(env, args.steps * 4, kind)
+            batches.append((f"crawl_env/Worm-v0, native x {n}, {kind}", rate))
+    for env_id in crawl_env.ENV_IDS:
+        if env_id != "crawl_env/Worm-v0" and gym.spec(env_id).vector_entry_point:
+            for n in (16, 64):
+                env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+                batches.append(
+                    (f"{env_id}, native x {n}, random", vector_rate(env, args.steps * 4))
+                )
     print_table("Batches (env steps per second, all envs together)", batches, swimmer)
 
     if not args.skip_sb3:
@@ -198,6 +308,7 @@ def main(argv: list[str] | None = None) -> None:
         print_table("SB3 PPO rollout collection (policy inference included)", rows, swimmer)
 
     profile_worm(args.steps)
+    step_time_distribution(max(100, args.steps // 10))
 
 
 if __name__ == "__main__":

@@ -34,10 +34,12 @@ class BatchVectorEnv(VectorEnv):
     """A ``VectorEnv`` over a *batch core*: an object stepping ``N`` bodies at once.
 
     The core provides ``single_action_space``, ``single_observation_space``,
-    ``reset(index, rng)``, ``step(actions)``, the buffers ``obs (N, ...)`` and
-    ``reward (N,)``, and ``info() -> dict`` of ``(N, ...)`` arrays (see ``WormBatch`` and
-    ``SheetBatch``); ``num_worms`` is the batch size, whatever the body. Episodes never
-    terminate; they are truncated after ``max_episode_steps``.
+    ``reset(index, rng)``, ``step(actions)``, the buffers ``obs (N, ...)``,
+    ``reward (N,)`` and ``failed (N,)`` (a body whose step failed kept its state), and
+    ``info() -> dict`` of ``(N, ...)`` arrays (see ``WormBatch`` and ``SheetBatch``);
+    ``num_worms`` is the batch size, whatever the body. Episodes never terminate; they are
+    truncated after ``max_episode_steps``, and when a body's step failed (only that
+    slot, which ``SAME_STEP`` autoreset then resets; ``info["solver_failed"]`` says why).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -84,10 +86,9 @@ class BatchVectorEnv(VectorEnv):
         self.core.step(actions)
         self._elapsed += 1
         terminated = np.zeros(self.num_envs, dtype=bool)
-        if self.max_episode_steps is None:
-            truncated = np.zeros(self.num_envs, dtype=bool)
-        else:
-            truncated = self._elapsed >= self.max_episode_steps
+        truncated = self.core.failed.copy()
+        if self.max_episode_steps is not None:
+            truncated |= self._elapsed >= self.max_episode_steps
         rewards = self.core.reward.copy()
         info = self.core.info()
         done = np.flatnonzero(terminated | truncated)

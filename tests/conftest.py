@@ -10,7 +10,7 @@ from hypothesis import settings
 from scipy.integrate import solve_ivp
 
 from crawl_env.physics.worm import WormParams, straight_positions
-from crawl_env.physics.worm_forces import CHORD_MIN, add_internal_forces
+from crawl_env.physics.worm_forces import CHORD_MIN, internal_forces
 
 # CI replays the same hypothesis examples every run; locally each run explores new ones.
 settings.register_profile("ci", derandomize=True, print_blob=True)
@@ -18,6 +18,9 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 PAPER_GAIT = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
+# The best wave of ``agents.baseline.best_gait``'s grid at the defaults (0.98 L/s): moments
+# that flip sign every two control steps, the hardest gait for the time stepping.
+BEST_GRID_WAVE = {"amplitude": 1.0, "omega": 10.0 * np.pi, "k": 9.163}
 
 
 def gait_moments(params: WormParams, step: int, amplitude: float, omega: float, k: float):
@@ -35,9 +38,8 @@ def _velocity(params: WormParams, moments: np.ndarray):
 
     def rhs(_t, y):
         x = y.reshape(n, 2)
-        g = np.zeros_like(x)
-        add_internal_forces(
-            x, moments, params.rest_length, params.stretch_stiffness, params.bend_stiffness, g
+        g = internal_forces(
+            x, moments, params.rest_length, params.stretch_stiffness, params.bend_stiffness
         )
         d = x[hi] - x[lo]
         norm = np.linalg.norm(d, axis=1)
@@ -49,8 +51,10 @@ def _velocity(params: WormParams, moments: np.ndarray):
     return rhs
 
 
-def reference_trajectory(params: WormParams, seconds: float, **gait) -> np.ndarray:
-    """Converged Radau solution (rtol 1e-9) of the same ODE with the same held moments."""
+def reference_trajectory(
+    params: WormParams, seconds: float, rtol: float = 1e-9, **gait
+) -> np.ndarray:
+    """Converged Radau solution of the same ODE with the same held moments."""
     x = straight_positions(params).ravel()
     for step in range(int(round(seconds / params.dt))):
         moments = np.zeros(params.n_nodes)
@@ -60,8 +64,8 @@ def reference_trajectory(params: WormParams, seconds: float, **gait) -> np.ndarr
             (0.0, params.dt),
             x,
             method="Radau",
-            rtol=1e-9,
-            atol=1e-12,
+            rtol=rtol,
+            atol=1e-3 * rtol,
         )
         x = sol.y[:, -1]
     return x.reshape(params.n_nodes, 2)
@@ -71,3 +75,10 @@ def reference_trajectory(params: WormParams, seconds: float, **gait) -> np.ndarr
 def paper_reference():
     """Final state of the paper's gait after 6 s at default settings, by ``solve_ivp``."""
     return reference_trajectory(WormParams(), 6.0, **PAPER_GAIT)
+
+
+@pytest.fixture(scope="session")
+def best_wave_reference():
+    """Final state of the best grid wave after 6 s by ``solve_ivp`` (``rtol=1e-7``: its
+    displacement agrees with ``rtol=1e-9`` to 1e-9 relative, in half the time)."""
+    return reference_trajectory(WormParams(), 6.0, rtol=1e-7, **BEST_GRID_WAVE)

@@ -15,6 +15,7 @@ import numba
 import numpy as np
 from gymnasium import spaces
 
+from crawl_env.envs.buffers import row_taker
 from crawl_env.physics.checks import check_action, check_int, check_real
 from crawl_env.physics.sheet import Sheet, SheetParams, _measure
 
@@ -155,6 +156,7 @@ class SheetBatch:
         self.reward_forward = np.zeros(num)
         self.reward_ctrl = np.zeros(num)
         self.reward = np.zeros(num)
+        self.failed = np.zeros(num, dtype=bool)  # the linear step is one solve: never fails
         self.obs = np.zeros((num, 4 * n_bands + 4), dtype=np.float32)
         self._no_actions = np.zeros((num, n_actions))
         self._observe(slice(None), self._no_actions, moving=False)
@@ -201,15 +203,17 @@ class SheetBatch:
             self.u = self.sheet.step_batch(self.u, self.contraction, self.friction)
         self._observe(slice(None), a, moving=True)
 
-    def info(self) -> dict[str, np.ndarray]:
-        """``SheetEnv``'s info, each entry with a leading ``(N,)`` axis."""
+    def info(self, index: int | None = None) -> dict:
+        """``SheetEnv``'s info: arrays with a leading ``(N,)`` axis, or the values of sheet
+        ``index`` alone."""
+        rows, take = row_taker(index)
         return {
-            "centroid": self.centroid.copy(),
-            "contact_centroid": self.contact_centroid.copy(),
-            "x_position": self.centroid[:, 0].copy(),
-            "x_velocity": self.velocity[:, 0].copy(),
-            "reward_forward": self.reward_forward.copy(),
-            "reward_ctrl": self.reward_ctrl.copy(),
+            "centroid": take(self.centroid[rows]),
+            "contact_centroid": take(self.contact_centroid[rows]),
+            "x_position": take(self.centroid[rows, 0]),
+            "x_velocity": take(self.velocity[rows, 0]),
+            "reward_forward": take(self.reward_forward[rows]),
+            "reward_ctrl": take(self.reward_ctrl[rows]),
         }
 
     def _observe(self, rows: slice, actions: np.ndarray, moving: bool) -> None:

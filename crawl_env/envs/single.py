@@ -44,13 +44,19 @@ class SingleBodyEnv(gym.Env):
         return self._batch.obs[0].copy(), self._info()
 
     def step(self, action):
+        """A step; ``truncated`` is True when the body's implicit step failed (its state is
+        then the last valid one, and ``info["solver_failed"]`` is True)."""
         self._batch.step(np.asarray(action)[None])
         if self.render_mode:
             self._track.append(self.centroid)
-        return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
+        truncated = bool(self._batch.failed[0])
+        return (
+            self._batch.obs[0].copy(),
+            float(self._batch.reward[0]),
+            False,
+            truncated,
+            self._info(),
+        )
 
     def _info(self) -> dict:
-        return {
-            key: value[0] if value.ndim == 1 else value[0].copy()
-            for key, value in self._batch.info().items()
-        }
+        return self._batch.info(0)

@@ -79,8 +79,8 @@ class WormEnv(SingleBodyEnv):
     in body lengths, so the return is the net displacement. ``info`` holds
     ``reward_forward`` (the same), ``x_position``, ``x_velocity`` (L/s), ``centroid`` and
     ``contact_centroid`` ``(2,)`` (equal here: every node has the same friction weight),
-    ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of the solver.
-    There is no cost term.
+    ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of the solver, and
+    ``solver_failed`` (see Episode End). There is no cost term.
 
     ## Starting State
     Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
@@ -90,7 +90,11 @@ class WormEnv(SingleBodyEnv):
 
     ## Episode End
     Never terminates; truncated after 1000 steps (50 s at ``dt=0.05``) by the
-    registration's ``max_episode_steps``.
+    registration's ``max_episode_steps``. Also truncated when the implicit solver cannot
+    advance the worm within its caps (a folded, crumpled worm, e.g. ``max_moment`` several
+    times ``bend_stiffness``): the worm keeps its last valid state, the step's reward is 0,
+    in wave mode the phase and the wave do not advance, and ``info["solver_failed"]`` is
+    True. Stepping on without a reset continues from that state.
 
     ## Arguments
     | Argument            | Default     | Meaning                                               |
@@ -109,11 +113,17 @@ class WormEnv(SingleBodyEnv):
     | k_max               | pi n / L    | wave mode: top wave number (the grid's Nyquist limit) |
     | wave_time_constant  | 0.5         | wave mode: lag of the wave behind the action, s (>= 0)|
     | reset_noise_scale   | 0.001       | reset noise, body lengths (at most ``0.1 L / n``)    |
-    | n_substeps          | 4           | SDIRK2 steps per interval (refine to check accuracy)  |
-    | newton_tol          | 1e-10       | Newton residual tolerance (relative)                  |
+    | n_substeps          | 4           | graded SDIRK2 steps per interval (0.1, 0.2, 0.3, 0.4  |
+    |                     |             | of ``dt`` at 4; refine to check accuracy)             |
+    | newton_tol          | 1e-4        | Newton residual tolerance (relative to ``l0``)        |
     | render_mode         | None        | ``"rgb_array"``                                       |
 
     ## Version History
+    * crawl-env 0.2 (same ids, same model): the solver's substeps are graded and its Newton
+      tolerance is 1e-4 (was 1e-10); trajectories differ from 0.1 by about 1%, the size of
+      the time-discretisation error (1.5% on the fastest gait, 2.3% before). A step the
+      solver cannot complete truncates the episode (``info["solver_failed"]``) instead of
+      raising ``SolverError``.
     * ``WormWave-v1``: the wave follows the action through a first-order lag
       (``wave_time_constant``, default 0.5 s) and is observed (+3 entries). ``Worm-v0``
       with ``action_mode="wave"`` changed the same way (its default moments mode did not);

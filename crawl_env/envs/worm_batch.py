@@ -12,9 +12,18 @@ import math
 import numpy as np
 from gymnasium import spaces
 
+from crawl_env.envs.buffers import row_taker
 from crawl_env.physics.checks import check_action, check_int, check_positive, check_real
 from crawl_env.physics.friction import resolve_friction
-from crawl_env.physics.worm import WormParams, advance, straight_positions
+from crawl_env.physics.worm import (
+    FAILED,
+    HALVINGS,
+    ITERATIONS,
+    N_STATS,
+    WormParams,
+    advance,
+    straight_positions,
+)
 from crawl_env.physics.worm_features import observe
 
 ACTION_MODES = ("moments", "wave")
@@ -26,7 +35,13 @@ class WormBatch:
 
     Buffers (read them, do not keep references across steps): ``obs: (N, n_obs) float32``,
     ``reward: (N,)``, ``centroid: (N, 2)``, ``positions: (N, n_nodes, 2)``,
-    ``stats: (N, 3)`` (Newton iterations, substep halvings, failed).
+    ``stats: (N, N_STATS)`` (the solver's counts, see ``physics.worm.step``), ``failed:
+    (N,)`` bool.
+
+    A worm whose implicit step fails within the solver's caps (see ``physics.worm``) keeps
+    its state for that step: its reward is 0, its observation shows a body at rest, in wave
+    mode its phase and wave do not advance, and ``failed[w]`` is True. The envs end that
+    worm's episode (``truncated``); every other worm's step is unaffected.
     """
 
     def __init__(
@@ -47,7 +62,7 @@ class WormBatch:
         wave_time_constant: float = 0.5,
         reset_noise_scale: float = 1e-3,
         n_substeps: int = 4,
-        newton_tol: float = 1e-10,
+        newton_tol: float = 1e-4,
     ):
         num = check_int("num_envs", num_worms, 1)
         mu_t, mu_n = resolve_friction(friction, mu_t, mu_n)
@@ -97,7 +112,9 @@ class WormBatch:
         self.positions = np.zeros((num, nodes, 2))
         self._x_new = np.zeros((num, nodes, 2))
         self._moments = np.zeros((num, nodes))  # per node, ends stay zero
-        self.stats = np.zeros((num, 3), dtype=np.int64)
+        self._friction = np.ones((num, nodes))  # per-node friction multipliers
+        self.stats = np.zeros((num, N_STATS), dtype=np.int64)
+        self.failed = np.zeros(num, dtype=bool)
         self._angles = np.zeros((num, n - 1))
         self.centroid = np.zeros((num, 2))
         self.obs = np.zeros((num, high.size), dtype=np.float32)
@@ -109,7 +126,7 @@ class WormBatch:
 
     @property
     def n_substeps(self) -> int:
-        """SDIRK2 steps per control interval."""
+        """Graded SDIRK2 steps per control interval."""
         return self.params.n_substeps
 
     def reset(self, index: int, rng: np.random.Generator) -> None:
@@ -123,6 +140,8 @@ class WormBatch:
         self.phase[index] = 0.0
         self.wave[index] = 0.0
         self._wave_set[index] = False
+        self.failed[index] = False
+        self.stats[index] = 0
         row = slice(index, index + 1)
         observe(
             self.positions[row],
@@ -143,8 +162,14 @@ class WormBatch:
     def step(self, actions) -> None:
         """Advance every worm one control interval under ``actions: (N, n_act)``."""
         a = check_action(actions, (self.num_worms, *self.single_action_space.shape))
-        self._set_moments(a)
-        advance(self.params, self.positions, self._moments, self._x_new, self.stats)
+        before = self._set_moments(a)
+        advance(self.params, self.positions, self._moments, self._friction, self._x_new, self.stats)
+        np.not_equal(self.stats[:, FAILED], 0, out=self.failed)
+        if before is not None and self.failed.any():  # a failed step keeps its wave too
+            phase, wave, wave_set = before
+            self.phase[self.failed] = phase[self.failed]
+            self.wave[self.failed] = wave[self.failed]
+            self._wave_set[self.failed] = wave_set[self.failed]
         self.positions, self._x_new = self._x_new, self.positions
         observe(
             self.positions,
@@ -158,18 +183,21 @@ class WormBatch:
         )
         self._write_wave_observation()
 
-    def info(self) -> dict[str, np.ndarray]:
-        """Per-worm reward terms and diagnostics, each with a leading ``(N,)`` axis."""
+    def info(self, index: int | None = None) -> dict:
+        """Per-worm reward terms and diagnostics: arrays with a leading ``(N,)`` axis, or the
+        values of worm ``index`` alone (numpy scalars and ``(2,)`` arrays)."""
+        rows, take = row_taker(index)
         n = self.params.n_segments
         return {
-            "reward_forward": self.reward.copy(),
-            "x_position": self.centroid[:, 0].copy(),
-            "x_velocity": self.reward / self.params.dt,
-            "centroid": self.centroid.copy(),
-            "contact_centroid": self.centroid.copy(),
-            "heading": self.obs[:, 2 * n - 2 : 2 * n].astype(np.float64),
-            "newton_iterations": self.stats[:, 0].copy(),
-            "substep_halvings": self.stats[:, 1].copy(),
+            "reward_forward": take(self.reward[rows]),
+            "x_position": take(self.centroid[rows, 0]),
+            "x_velocity": self.reward[rows] / self.params.dt,
+            "centroid": take(self.centroid[rows]),
+            "contact_centroid": take(self.centroid[rows]),
+            "heading": self.obs[rows, 2 * n - 2 : 2 * n].astype(np.float64),
+            "newton_iterations": take(self.stats[rows, ITERATIONS]),
+            "substep_halvings": take(self.stats[rows, HALVINGS]),
+            "solver_failed": take(self.failed[rows]),
         }
 
     def wave_parameters(self) -> np.ndarray:
@@ -184,11 +212,16 @@ class WormBatch:
             axis=1,
         )
 
-    def _set_moments(self, a: np.ndarray) -> None:
-        """Fill the per-node moments for this interval from clipped actions ``(N, n_act)``."""
+    def _set_moments(self, a: np.ndarray):
+        """Fill the per-node moments for this interval from clipped actions ``(N, n_act)``.
+
+        Wave mode advances the phase and the wave and returns their previous values
+        ``(phase, wave, wave_set)``, for a failed step to restore; moments mode returns None.
+        """
         if self.action_mode == "moments":
-            self._moments[:, 1:-1] = self.max_moment * a
-            return
+            np.multiply(a, self.max_moment, out=self._moments[:, 1:-1])
+            return None
+        before = (self.phase, self.wave, self._wave_set.copy())
         # the first action of an episode sets the wave; later ones steer it through the lag
         lagged = self.wave + self._wave_alpha * (a - self.wave)
         self.wave = np.where(self._wave_set[:, None], lagged, a)
@@ -200,6 +233,7 @@ class WormBatch:
             phase_mid[:, None] - k[:, None] * self._arc_interior[None, :]
         )
         self.phase = (self.phase + omega * dt) % (2.0 * math.pi)
+        return before
 
     def _write_wave_observation(self) -> None:
         if self.action_mode == "wave":

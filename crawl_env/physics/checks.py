@@ -63,4 +63,5 @@ def check_action(action, shape: tuple[int, ...]) -> np.ndarray:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
     if not np.isfinite(a).all():
         raise ValueError(f"action must be finite (no NaN or inf), got {a}")
-    return np.clip(a, -1.0, 1.0)
+    clipped = np.maximum(a, -1.0)  # a new array: the caller's action is left alone
+    return np.minimum(clipped, 1.0, out=clipped)

@@ -3,12 +3,18 @@
 State ``x: (batch, n_nodes, 2)``, ``n_nodes = n_segments + 1``, node 0 the head. Bending
 moments ``moments: (batch, n_segments - 1)`` act at the interior nodes ``1 .. n - 1`` in
 head-to-tail order and are held constant over a control interval ``dt`` (zero-order hold).
+Optional per-node friction multipliers ``friction: (batch, n_nodes)`` (default 1) scale both
+friction coefficients of a node, held over the interval like the moments.
 
-Each node obeys ``D_i(x) v_i = G_i(x)`` (see ``worm_forces``). One control interval is
+Each node obeys ``m_i D_i(x) v_i = G_i(x)`` (see ``worm_forces``). One control interval is
 ``n_substeps`` steps of the two-stage, second-order, L-stable SDIRK2 scheme (Alexander
-1977, ``gamma = 1 - 1/sqrt(2)``). Each stage solves, for ``X``::
+1977, ``gamma = 1 - 1/sqrt(2)``), graded: the substeps grow in arithmetic progression,
+``h_k = 2 k dt / (N (N + 1))`` for ``k = 1 .. N``, so the shortest comes right after the
+moments jump, where the fast modes of the body relax (for the default ``N = 4``: 0.1, 0.2,
+0.3, 0.4 of ``dt``; the fast gaits' error is two thirds of that of equal substeps at the
+same cost). Each stage solves, for ``X``::
 
-    D(X) (X - b) = gamma h G(X)
+    W D(X) (X - b) = gamma h G(X)
 
 with the friction matrix ``D`` at the new state too (fully implicit), by Newton's method on
 the analytic Jacobian. Once the residual falls by more than ``1 / REUSE_RATIO`` in one
@@ -16,38 +22,52 @@ iteration, the next iterations reuse that factored matrix (the quadratic phase: 
 Jacobian would change the update below the tolerance); a slower fall refactors. Both
 stages of SDIRK2 share the coefficient ``gamma h``, so a stage's first iteration reuses the
 previous stage's factors, made at a nearby state. The Newton matrix is banded (a node
-couples to two neighbours each side) and is solved by a banded LU with partial pivoting.
+couples to two neighbours each side) and is solved by a banded LU with threshold partial
+pivoting in compact band storage.
 
-Convergence is tested on the residual: ``max_i |R_i| <= newton_tol * min(mu_t, mu_n) * l0``
-(``R`` is a friction force times a time, so this bounds the position error by about
-``newton_tol * l0``). A step whose Newton iteration does not converge within
-``max_newton_iter`` iterations, produces a non-finite value, or moves a node by more than
-``2 l0`` in one iteration is retried with half the step size, down to
-``h / 2**max_halvings``; if even that fails, :class:`SolverError` is raised, never a
-silently wrong state.
+Convergence is tested on the residual: ``max_i |R_i| <= newton_tol * min(mu_t, mu_n) *
+min_i m_i * l0`` (``R`` is a friction force times a time, so this bounds the position error
+by about ``newton_tol * l0``). The default ``newton_tol = 1e-4`` keeps the displacement of
+the fast gaits within 1e-5 of a fully converged Newton (the time discretisation is ~1e-2).
+
+Bounded cost: a stage whose Newton iteration does not converge within ``max_newton_iter``
+iterations, produces a non-finite value, or moves a node by more than ``2 l0`` in one
+iteration is retried with half the step size, down to ``h / 2**max_halvings``; a control
+interval may spend at most ``max_step_iterations`` Newton iterations in all. A worm that
+cannot be advanced within those caps keeps its state and is flagged as failed
+(``stats[w, 2] = 1``); the kernel never raises, and every worm of a batch is advanced by
+its own iteration, independently of the others (bit for bit the same as alone).
 
 Why the centroid is exact: under isotropic friction ``D = mu I`` and the columns of the
-Newton matrix sum to ``mu I`` (those of ``dG/dx`` sum to zero), so every Newton update keeps
-``sum_i x_i`` fixed to round-off, converged or not.
+Newton matrix sum to ``m_i mu I`` (those of ``dG/dx`` sum to zero), so every Newton update
+keeps ``sum_i m_i x_i`` fixed to round-off, converged or not.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numba import njit, prange
 
-from crawl_env.physics.banded import lu_factor_banded, lu_solve_banded
+from crawl_env.physics.banded import (
+    BAND,
+    band_width,
+    factor_worm,
+    factor_worm_pivoting,
+    solve_worm,
+)
 from crawl_env.physics.checks import check_int, check_positive, check_real
 from crawl_env.physics.worm_forces import (
+    CHORD_COLS,
+    SEG_COLS,
     add_friction,
-    add_friction_jacobian,
     add_internal_forces,
-    add_internal_jacobian,
+    geometry,
+    newton_matrix,
 )
 
-BAND = 5  # dof bandwidth: a node couples to two neighbours each side, 2 dofs a node
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
 MAX_NEWTON_STEP = 2.0  # in rest lengths; a larger Newton update is treated as divergence
@@ -55,9 +75,10 @@ REUSE_RATIO = 0.01  # keep the factored Newton matrix while the residual falls f
 PARALLEL_MIN_BATCH = 4  # batches at least this large are spread over the CPU cores
 STEP_ROUNDOFF = 1e-13  # in rest lengths; a Newton update this small is at round-off
 
-
-class SolverError(RuntimeError):
-    """The implicit step failed even at the smallest allowed substep."""
+# stats columns of ``advance``: Newton updates, substep halvings, failed flag, and the work
+# behind the updates (factorisations of the Newton matrix, residual evaluations)
+ITERATIONS, HALVINGS, FAILED, FACTORIZATIONS, RESIDUALS = range(5)
+N_STATS = 5
 
 
 @dataclass(frozen=True)
@@ -71,10 +92,11 @@ class WormParams:
     mu_t: float = 0.1  # tangential friction per node
     mu_n: float = 1.0  # normal friction per node
     dt: float = 0.05  # control interval
-    n_substeps: int = 4  # SDIRK2 steps per control interval
-    newton_tol: float = 1e-10  # relative residual tolerance (see module docstring)
-    max_newton_iter: int = 40
-    max_halvings: int = 20
+    n_substeps: int = 4  # graded SDIRK2 steps per control interval
+    newton_tol: float = 1e-4  # relative residual tolerance (see module docstring)
+    max_newton_iter: int = 20  # Newton iterations of one stage before it is halved
+    max_halvings: int = 16  # a substep is halved at most this many times
+    max_step_iterations: int = 1000  # Newton iterations one control interval may spend
 
     def __post_init__(self):
         check_int("n_segments", self.n_segments, 2)
@@ -85,9 +107,10 @@ class WormParams:
         check_positive("mu_n", self.mu_n)
         check_positive("dt", self.dt)
         check_int("n_substeps", self.n_substeps, 1)
-        check_real("newton_tol", self.newton_tol, low=1e-15, high=1e-3)
+        check_real("newton_tol", self.newton_tol, low=1e-15, high=1e-2)
         check_int("max_newton_iter", self.max_newton_iter, 1)
         check_int("max_halvings", self.max_halvings, 0, 30)
+        check_int("max_step_iterations", self.max_step_iterations, 1)
 
     @property
     def n_nodes(self) -> int:
@@ -108,6 +131,35 @@ class WormParams:
         """``K = mu_n / mu_t``."""
         return self.mu_n / self.mu_t
 
+    @cached_property
+    def substeps(self) -> np.ndarray:
+        """The graded substep sizes of one control interval, ``(n_substeps,)`` (read-only)."""
+        sizes = substep_sizes(self.dt, self.n_substeps)
+        sizes.flags.writeable = False
+        return sizes
+
+    @cached_property
+    def kernel_args(self) -> tuple:
+        """The scalar arguments of the ``advance`` kernels, in their order."""
+        return (
+            self.substeps,
+            self.rest_length,
+            self.stretch_stiffness,
+            self.bend_stiffness,
+            self.mu_t,
+            self.mu_n,
+            self.newton_tol,
+            self.max_newton_iter,
+            self.max_halvings,
+            self.max_step_iterations,
+        )
+
+
+def substep_sizes(dt: float, n_substeps: int) -> np.ndarray:
+    """``h_k = 2 k dt / (N (N + 1))``, ``k = 1 .. N``: growing, summing to ``dt``."""
+    k = np.arange(1, n_substeps + 1)
+    return 2.0 * k * dt / (n_substeps * (n_substeps + 1))
+
 
 def straight_positions(params: WormParams) -> np.ndarray:
     """The reset shape: straight, head along +x, centroid at the origin, ``(n_nodes, 2)``."""
@@ -123,22 +175,20 @@ def pad_moments(moments: np.ndarray, n_nodes: int) -> np.ndarray:
     return full
 
 
-def step(params: WormParams, x: np.ndarray, moments: np.ndarray):
+def step(params: WormParams, x: np.ndarray, moments: np.ndarray, friction=None):
     """Advance every worm of the batch by one control interval ``params.dt``.
 
     Parameters
     ----------
     x : (batch, n_nodes, 2) positions.
     moments : (batch, n_segments - 1) bending moments at the interior nodes, held over dt.
+    friction : (batch, n_nodes) friction multipliers in (0, 1], default 1 (no lifting).
 
     Returns
     -------
-    x_new : (batch, n_nodes, 2)
-    stats : (batch, 3) int64: Newton iterations, substep halvings, failed flag (0/1).
-
-    Raises
-    ------
-    SolverError if a worm fails even at the smallest substep.
+    x_new : (batch, n_nodes, 2); a worm that failed keeps its state (see ``stats``).
+    stats : (batch, N_STATS) int64: Newton iterations, substep halvings, failed flag (0/1),
+        factorisations, residual evaluations.
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     moments = np.asarray(moments, dtype=np.float64)
@@ -148,37 +198,26 @@ def step(params: WormParams, x: np.ndarray, moments: np.ndarray):
         raise ValueError(
             f"moments must have shape ({x.shape[0]}, {params.n_nodes - 2}), got {moments.shape}"
         )
+    if friction is None:
+        friction = np.ones((x.shape[0], params.n_nodes))
+    friction = np.ascontiguousarray(friction, dtype=np.float64)
+    if friction.shape != (x.shape[0], params.n_nodes):
+        raise ValueError(
+            f"friction must have shape ({x.shape[0]}, {params.n_nodes}), got {friction.shape}"
+        )
+    if not (np.all(friction > 0.0) and np.all(friction <= 1.0)):
+        raise ValueError("friction multipliers must be in (0, 1]")
     out = np.empty_like(x)
-    stats = np.zeros((x.shape[0], 3), dtype=np.int64)
-    advance(params, x, pad_moments(moments, params.n_nodes), out, stats)
+    stats = np.zeros((x.shape[0], N_STATS), dtype=np.int64)
+    advance(params, x, pad_moments(moments, params.n_nodes), friction, out, stats)
     return out, stats
 
 
-def advance(params: WormParams, x, full_moments, out, stats) -> None:
-    """Kernel entry with caller-owned buffers (the envs' hot path); raises on failure."""
+def advance(params: WormParams, x, full_moments, friction, out, stats) -> None:
+    """Kernel entry with caller-owned buffers (the envs' hot path); never raises on a
+    failed worm: ``stats[w, FAILED] == 1`` and ``out[w] == x[w]`` flag it."""
     kernel = _advance_parallel if x.shape[0] >= PARALLEL_MIN_BATCH else _advance_serial
-    kernel(
-        x,
-        full_moments,
-        params.dt,
-        params.n_substeps,
-        params.rest_length,
-        params.stretch_stiffness,
-        params.bend_stiffness,
-        params.mu_t,
-        params.mu_n,
-        params.newton_tol,
-        params.max_newton_iter,
-        params.max_halvings,
-        out,
-        stats,
-    )
-    if stats[:, 2].any():
-        bad = np.flatnonzero(stats[:, 2])
-        raise SolverError(
-            f"implicit step failed for worm(s) {bad.tolist()} even at substep "
-            f"dt / (n_substeps * 2**{params.max_halvings}); the state is left unchanged"
-        )
+    kernel(x, full_moments, friction, *params.kernel_args, out, stats)
 
 
 @njit(cache=True)
@@ -195,62 +234,85 @@ def _max_abs(v):
 
 
 @njit(cache=True)
-def _factor(x, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, lu, piv, da, db):
-    """Assemble and factor the Newton matrix ``d(D(x) disp - c G(x))/dx`` into ``lu``."""
-    lu[:] = 0.0
-    add_friction_jacobian(x, disp, mu_t, mu_n, l0, lu)
-    add_internal_jacobian(x, moments, l0, k_s, k_b, -c, lu, da, db)
-    return lu_factor_banded(lu, piv, BAND, BAND)
+def _scratch(n_nodes):
+    """Per-worm scratch of the solver, allocated once per control interval; the kernels
+    index the tuple by position, in this order."""
+    return (
+        np.empty((n_nodes, 2)),  # residual
+        np.empty((n_nodes, 2)),  # displacement over the stage
+        np.empty(2 * n_nodes),  # right-hand side / Newton update
+        np.empty((3, 2, 2)),  # d(force)/da of one joint
+        np.empty((3, 2, 2)),  # d(force)/db of one joint
+        np.empty((n_nodes, 2)),  # stage-1 solution
+        np.empty((n_nodes, 2)),  # stage-2 base point
+        np.empty((n_nodes - 1, SEG_COLS)),  # segment geometry of the iterate
+        np.empty((n_nodes, CHORD_COLS)),  # chord tangents of the iterate
+        np.zeros(1),  # Newton matrix coefficient c of the factors in ab (0: none)
+    )
 
 
 @njit(cache=True)
-def _residual(xn, base, moments, c, l0, k_s, k_b, mu_t, mu_n, res, disp):
-    """``res = D(xn)(xn - base) - c G(xn)``, ``disp = xn - base``; returns ``max |res|``."""
-    n_nodes = xn.shape[0]
+def _residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work):
+    """Measure ``xn`` into the scratch and set ``res = W D(xn)(xn - base) - c G(xn)``,
+    ``disp = xn - base``; returns ``max |res|``."""
+    res, disp, seg, chord = work[0], work[1], work[7], work[8]
+    geometry(xn, l0, seg, chord)
     res[:] = 0.0
-    add_internal_forces(xn, moments, l0, k_s, k_b, res)
-    for i in range(n_nodes):
-        for d in range(2):
-            disp[i, d] = xn[i, d] - base[i, d]
-            res[i, d] *= -c
-    add_friction(xn, disp, mu_t, mu_n, l0, res)
+    add_internal_forces(seg, chord, moments, l0, k_s, k_b, -c, res)
+    for i in range(xn.shape[0]):
+        disp[i, 0] = xn[i, 0] - base[i, 0]
+        disp[i, 1] = xn[i, 1] - base[i, 1]
+    add_friction(chord, disp, weights, mu_t, mu_n, res)
     return _max_abs(res.ravel())
 
 
 @njit(cache=True)
-def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, lu, piv, work):
-    """Solve ``D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
+def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
+    """Solve ``W D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
 
     The matrix is refactored at the current iterate unless the residual has just fallen by
     more than ``1 / REUSE_RATIO`` (see the module docstring); the first iteration reuses the
-    previous stage's factors when they were made with the same ``c`` (``work[7]`` holds it).
+    previous stage's factors when they were made with the same ``c`` (``work[9]``).
 
-    Converged when ``max |R| <= tol * min(mu_t, mu_n) * l0``, or when the Newton update is
-    at round-off (``<= STEP_ROUNDOFF * l0``, for stiff settings whose residual cannot reach
-    the tolerance). Returns the iteration count, or -1 on failure.
+    Converged when ``max |R| <= tol_abs``, or when the Newton update is at round-off
+    (``<= STEP_ROUNDOFF * l0``, for stiff settings whose residual cannot reach the
+    tolerance). ``prm = (l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter)``. Returns the
+    iteration count, or -1 on failure; ``budget[0]`` (iterations left in the control
+    interval) is charged for every iteration and ends the solve when it runs out;
+    ``budget[1]``, ``budget[2]`` count factorisations and residual evaluations.
     """
-    res, disp, rhs, da, db, _, _, lu_coef = work
+    l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter = prm
+    res, disp, rhs, da, db, seg, chord, lu_coef = (
+        work[0], work[1], work[2], work[3], work[4], work[7], work[8], work[9],
+    )  # fmt: skip
     n_nodes = xn.shape[0]
-    tol_abs = tol * min(mu_t, mu_n) * l0
     previous = 0.0
     for it in range(max_iter + 1):
-        rnorm = _residual(xn, base, moments, c, l0, k_s, k_b, mu_t, mu_n, res, disp)
+        rnorm = _residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
+        budget[2] += 1
         if rnorm <= tol_abs:
             return it
-        if not np.isfinite(rnorm) or it == max_iter:
+        if not np.isfinite(rnorm) or it == max_iter or budget[0] <= 0:
             lu_coef[0] = 0.0
             return -1
+        budget[0] -= 1
         stale = lu_coef[0] != c if it == 0 else rnorm > REUSE_RATIO * previous
         if stale:
             lu_coef[0] = 0.0
-            if not _factor(xn, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, lu, piv, da, db):
-                return -1
+            budget[1] += 1
+            newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
+                          da, db)  # fmt: skip
+            if not factor_worm(ab, piv):
+                newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n,
+                              ab, da, db)  # fmt: skip
+                if not factor_worm_pivoting(ab, piv):
+                    return -1
             lu_coef[0] = c
         previous = rnorm
         for i in range(n_nodes):
             rhs[2 * i] = -res[i, 0]
             rhs[2 * i + 1] = -res[i, 1]
-        lu_solve_banded(lu, piv, rhs, BAND, BAND)
+        solve_worm(ab, piv, rhs)
         update = _max_abs(rhs)
         if not update <= MAX_NEWTON_STEP * l0:
             lu_coef[0] = 0.0
@@ -264,117 +326,87 @@ def _solve_stage(base, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, 
 
 
 @njit(cache=True)
-def _sdirk_step(x0, moments, h, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, lu, piv, work):
+def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget):
     """One SDIRK2 step of size ``h`` from ``x0`` into ``xn``; returns iterations or -1.
 
-    Stage 1: ``D(X1)(X1 - x0) = gamma h G(X1)``; stage 2: ``D(X2)(X2 - b) = gamma h G(X2)``
-    with ``b = x0 + (1 - gamma)/gamma (X1 - x0)``; ``xn = X2`` (stiffly accurate).
+    Stage 1: ``W D(X1)(X1 - x0) = gamma h G(X1)``; stage 2: ``W D(X2)(X2 - b) = gamma h
+    G(X2)`` with ``b = x0 + (1 - gamma)/gamma (X1 - x0)``; ``xn = X2`` (stiffly accurate).
     """
     x1, b = work[5], work[6]
     c = GAMMA * h
     x1[:] = x0
-    it1 = _solve_stage(x0, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, x1, lu, piv, work)
+    it1 = _solve_stage(x0, moments, weights, c, prm, x1, ab, piv, work, budget)
     if it1 < 0:
         return -1
     for i in range(x0.shape[0]):
         for d in range(2):
             b[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
             xn[i, d] = x1[i, d]
-    it2 = _solve_stage(b, moments, c, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, xn, lu, piv, work)
+    it2 = _solve_stage(b, moments, weights, c, prm, xn, ab, piv, work, budget)
     return -1 if it2 < 0 else it1 + it2
 
 
 @njit(cache=True)
 def _advance_one(
-    x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
-):
-    """One control interval of one worm ``x -> out``; ``stats = (iterations, halvings,
-    failed)``. On failure ``out`` is left equal to ``x``."""
+    x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
+    max_step_iterations, out, stats,
+):  # fmt: skip
+    """One control interval of one worm ``x -> out``; ``stats: (N_STATS,)`` (see
+    ``step``). On failure ``out`` is left equal to ``x``."""
     n_nodes = x.shape[0]
-    ndof = 2 * n_nodes
-    work = (
-        np.empty((n_nodes, 2)),  # residual
-        np.empty((n_nodes, 2)),  # displacement over the stage
-        np.empty(ndof),  # right-hand side / Newton update
-        np.empty((3, 2, 2)),  # d(force)/da of one joint
-        np.empty((3, 2, 2)),  # d(force)/db of one joint
-        np.empty((n_nodes, 2)),  # stage-1 solution
-        np.empty((n_nodes, 2)),  # stage-2 base point
-        np.zeros(1),  # Newton matrix coefficient c of the factors in lu (0: none)
-    )
-    lu = np.empty((ndof, ndof))
-    piv = np.empty(ndof, dtype=np.int64)
+    work = _scratch(n_nodes)
+    ab = np.empty((2 * n_nodes, band_width(BAND, BAND)))
+    piv = np.empty(2 * n_nodes, dtype=np.int64)
     xn = np.empty((n_nodes, 2))
-    h_nominal = dt / n_substeps
+    w_min = weights.min()
+    prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
+    budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one
     out[:] = x
     iters = 0
     halvings = 0
     failed = False
-    for _ in range(n_substeps):
+    for h_nominal in substeps:
         pos = 0
         level = 0
         while pos < ticks:
             size = ticks >> level
-            it = _sdirk_step(
-                out,
-                moments,
-                h_nominal * size / ticks,
-                l0,
-                k_s,
-                k_b,
-                mu_t,
-                mu_n,
-                tol,
-                max_iter,
-                xn,
-                lu,
-                piv,
-                work,
-            )
+            h = h_nominal * size / ticks
+            it = _sdirk_step(out, moments, weights, h, prm, xn, ab, piv, work, budget)
             if it >= 0:
                 out[:] = xn
-                iters += it
                 pos += size
                 if level > 0 and pos % (2 * size) == 0:
                     level -= 1
             else:
                 level += 1
                 halvings += 1
-                if level > max_halvings:
+                if level > max_halvings or budget[0] <= 0:
                     failed = True
                     break
         if failed:
             break
+    iters = max_step_iterations - budget[0]
     if failed:
         out[:] = x
-    stats[0] = iters
-    stats[1] = halvings
-    stats[2] = 1 if failed else 0
+    stats[ITERATIONS] = iters
+    stats[HALVINGS] = halvings
+    stats[FAILED] = 1 if failed else 0
+    stats[FACTORIZATIONS] = budget[1]
+    stats[RESIDUALS] = budget[2]
 
 
 @njit(cache=True)
 def _advance_serial(
-    x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
-):
+    x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
+    max_step_iterations, out, stats,
+):  # fmt: skip
     """``_advance_one`` for each worm of the batch, on this thread."""
     for w in range(x.shape[0]):
         _advance_one(
-            x[w],
-            moments[w],
-            dt,
-            n_substeps,
-            l0,
-            k_s,
-            k_b,
-            mu_t,
-            mu_n,
-            tol,
-            max_iter,
-            max_halvings,
-            out[w],
-            stats[w],
-        )
+            x[w], moments[w], weights[w], substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+            max_halvings, max_step_iterations, out[w], stats[w],
+        )  # fmt: skip
 
 
 # A second body, not ``njit(parallel=True)`` of the same function: numba's on-disk cache
@@ -382,8 +414,9 @@ def _advance_serial(
 # each other's cache entry.
 @njit(cache=True, parallel=True)
 def _advance_parallel(
-    x, moments, dt, n_substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings, out, stats
-):
+    x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
+    max_step_iterations, out, stats,
+):  # fmt: skip
     """``_advance_one`` for each worm of the batch, the worms spread over the CPU cores.
 
     Each worm has its own Newton iteration, substep halving and scratch: a worm that needs
@@ -391,18 +424,6 @@ def _advance_parallel(
     """
     for w in prange(x.shape[0]):
         _advance_one(
-            x[w],
-            moments[w],
-            dt,
-            n_substeps,
-            l0,
-            k_s,
-            k_b,
-            mu_t,
-            mu_n,
-            tol,
-            max_iter,
-            max_halvings,
-            out[w],
-            stats[w],
-        )
+            x[w], moments[w], weights[w], substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+            max_halvings, max_step_iterations, out[w], stats[w],
+        )  # fmt: skip

@@ -95,6 +95,34 @@ def test_one_hard_env_does_not_change_the_others():
     assert halvings > 0
 
 
+def test_a_failing_worm_ends_only_its_own_episode_bit_for_bit():
+    """16 worms at max_moment 5 (five times the bending stiffness): slot 5 is driven with
+    full bang-bang moments and fails; its episode ends and it resets, while the other 15
+    step exactly as a batch of 15 with the same seeds and actions."""
+    kwargs = {"max_moment": 5.0, "max_episode_steps": 1000}
+    env = gym.make_vec("crawl_env/Worm-v0", num_envs=16, **kwargs)
+    rest = gym.make_vec("crawl_env/Worm-v0", num_envs=15, **kwargs)
+    others = np.delete(np.arange(16), 5)
+    env.reset(seed=list(range(16)))
+    rest.reset(seed=[int(i) for i in others])
+    calm = 0.1 * actions_for(env.single_action_space, 30, seed=3)
+    wild = np.sign(actions_for(env.single_action_space, 30, seed=4))
+    failures = 0
+    for c, w in zip(calm, wild, strict=True):
+        actions = np.repeat(c[None], 16, axis=0)
+        actions[5] = w
+        obs, reward, terminated, truncated, info = env.step(actions)
+        obs15, reward15, _, truncated15, info15 = rest.step(actions[others])
+        assert np.array_equal(obs[others], obs15) and np.array_equal(reward[others], reward15)
+        assert not truncated[others].any() and not truncated15.any()
+        assert not info["solver_failed"].any()  # the failed slot has already been reset
+        if truncated[5]:
+            failures += 1
+            assert info["final_info"]["solver_failed"][5]
+            assert reward[5] == 0.0
+    assert failures > 0
+
+
 def test_bad_vector_actions_raise_value_error():
     env = gym.make_vec("crawl_env/Worm-v0", num_envs=2)
     env.reset(seed=0)

@@ -213,3 +213,37 @@ def test_thousands_of_random_and_extreme_actions_keep_the_state_finite(kwargs):
         obs, reward, *_ = env.step(a)
         assert np.isfinite(obs).all() and np.isfinite(reward)
     assert np.isfinite(env.positions).all()
+
+
+# -- solver failures end the episode instead of raising --------------------------------------
+
+
+def test_a_failed_step_truncates_the_episode_and_keeps_the_state():
+    """Moments 100x the bending stiffness crumple the worm beyond the solver's cap."""
+    env = gym.make("crawl_env/Worm-v0", max_moment=100.0)
+    obs, _ = env.reset(seed=0)
+    start = env.unwrapped.positions
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert truncated and not terminated
+    assert info["solver_failed"]
+    assert reward == 0.0 and info["x_velocity"] == 0.0
+    assert np.array_equal(env.unwrapped.positions, start)
+    assert np.isfinite(obs).all() and env.observation_space.contains(obs)
+
+
+def test_a_successful_step_reports_no_failure():
+    env = gym.make("crawl_env/Worm-v0")
+    env.reset(seed=0)
+    *_, truncated, info = env.step(env.action_space.sample())
+    assert not truncated and not info["solver_failed"]
+
+
+def test_a_failed_wave_step_advances_neither_the_phase_nor_the_wave():
+    env = gym.make("crawl_env/WormWave-v1", max_moment=100.0)
+    env.reset(seed=0)
+    *_, truncated, info = env.step(np.array([1.0, 0.5, 0.3], dtype=np.float32))
+    assert truncated and info["solver_failed"]
+    assert env.unwrapped.phase == 0.0
+    assert np.array_equal(
+        env.unwrapped.wave_parameters, [0.5 * 100.0, 0.5 * env.unwrapped.omega_max, 0.0]
+    )

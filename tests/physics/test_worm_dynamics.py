@@ -9,9 +9,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from crawl_env.physics.worm import WormParams, step, straight_positions
-from crawl_env.physics.worm_forces import add_friction
-from tests.conftest import PAPER_GAIT, gait_moments
+from crawl_env.physics.worm import FAILED, ITERATIONS, WormParams, step, straight_positions
+from crawl_env.physics.worm_forces import friction_force
+from tests.conftest import BEST_GRID_WAVE, PAPER_GAIT, gait_moments
 
 
 def run_gait(params: WormParams, seconds: float, **gait) -> np.ndarray:
@@ -52,16 +52,20 @@ def test_centroid_is_still_under_isotropic_friction_for_any_actions(
         m = rng.uniform(-1, 1, (1, n_segments - 1))
         x, _ = step(params, x, np.sign(m) if bang_bang else m)
     assert np.isfinite(x).all()
-    assert np.abs(x.mean(axis=1) - start).max() < 1e-10
+    assert np.abs(x.mean(axis=1) - start).max() < 1e-12
 
 
-def test_centroid_drift_is_below_1e12_after_thousands_of_steps_at_defaults():
-    params = WormParams(mu_t=1.0, mu_n=1.0)
-    rng = np.random.default_rng(0)
+@pytest.mark.parametrize("n_segments", [2, 7, 20, 50])
+def test_centroid_drift_is_below_1e12_after_thousands_of_steps(n_segments):
+    """3000 steps of random moments and bang-bang moments in blocks of 100; the Newton
+    tolerance is loose (1e-4), the centroid is not."""
+    params = WormParams(n_segments=n_segments, mu_t=1.0, mu_n=1.0)
+    rng = np.random.default_rng(n_segments)
     x = straight_positions(params)[None]
     for k in range(3000):
         m = rng.uniform(-1, 1, (1, params.n_segments - 1))
-        x, _ = step(params, x, np.sign(m) if (k // 100) % 2 else m)
+        x, stats = step(params, x, np.sign(m) if (k // 100) % 2 else m)
+        assert not stats[:, FAILED].any()
     assert np.abs(x.mean(axis=1)).max() < 1e-12
 
 
@@ -75,14 +79,82 @@ def test_paper_gait_matches_converged_solve_ivp_within_2_percent(paper_reference
     assert abs(ours - ref) / ref < 0.02
 
 
+def test_best_grid_wave_matches_converged_solve_ivp_within_2_percent(best_wave_reference):
+    ours = displacement(WormParams(), **BEST_GRID_WAVE)
+    ref = best_wave_reference[:, 0].mean()
+    assert ref > 5.0  # about 0.95 body lengths per second over 6 s
+    assert abs(ours - ref) / ref < 0.02
+
+
+def test_graded_substeps_grow_and_sum_to_the_control_interval():
+    params = WormParams(n_substeps=4)
+    assert np.allclose(params.substeps / params.dt, [0.1, 0.2, 0.3, 0.4])
+    assert WormParams(n_substeps=7).substeps.sum() == pytest.approx(params.dt, rel=1e-15)
+
+
+def test_loose_newton_tolerance_changes_the_fast_gait_by_less_than_1e_4():
+    """The default tolerance is far below the time-discretisation error (~1e-2)."""
+    loose = displacement(WormParams(), 3.0, **BEST_GRID_WAVE)
+    tight = displacement(WormParams(newton_tol=1e-10), 3.0, **BEST_GRID_WAVE)
+    assert abs(loose - tight) < 1e-4 * abs(tight)
+
+
 @pytest.mark.slow
 def test_time_stepping_converges_at_second_order(paper_reference):
+    """Doubling the number ``N`` of graded substeps (each ``h_k = 2 k dt / (N (N + 1))``,
+    so every substep shrinks like ``1 / N``) divides the error by about four."""
     ref = paper_reference
-    errors = [
-        np.abs(run_gait(WormParams(n_substeps=n), 6.0, **PAPER_GAIT) - ref).max() for n in (1, 2, 4)
-    ]
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    errors = np.array(
+        [
+            np.abs(run_gait(WormParams(n_substeps=n), 6.0, **PAPER_GAIT) - ref).max()
+            for n in (2, 4, 8)
+        ]
+    )
+    orders = np.log2(errors[:-1] / errors[1:])
     assert np.all((orders > 1.7) & (orders < 2.4)), (errors, orders)
+
+
+# -- bounded cost and failures ---------------------------------------------------------------
+
+
+def test_a_step_never_spends_more_than_its_iteration_cap_and_a_failed_worm_keeps_its_state():
+    """Moments 100x the bending stiffness crumple the worm: its steps hit the cap."""
+    params = WormParams(max_step_iterations=300)
+    rng = np.random.default_rng(0)
+    x = straight_positions(params)[None] + rng.uniform(-1e-3, 1e-3, (3, params.n_nodes, 2))
+    for _ in range(5):
+        new, stats = step(params, x, 100.0 * rng.uniform(-1, 1, (3, params.n_segments - 1)))
+        assert (stats[:, ITERATIONS] <= 300).all()
+        failed = stats[:, FAILED] == 1
+        assert failed.any()
+        assert np.array_equal(new[failed], x[failed])
+        assert np.isfinite(new).all()
+        x = new
+
+
+def test_a_failing_worm_leaves_the_others_of_its_batch_bit_for_bit():
+    """16 worms, the sixth driven with moments 100x too large: it fails, and the other 15
+    end exactly where they end alone and where they end as a batch of 15."""
+    params = WormParams()
+    rng = np.random.default_rng(1)
+    x0 = straight_positions(params)[None] + rng.uniform(-1e-3, 1e-3, (16, params.n_nodes, 2))
+    moments = rng.uniform(-1, 1, (40, 16, params.n_segments - 1))
+    moments[:, 5] *= 100.0
+    others = np.delete(np.arange(16), 5)
+    x, x15 = x0.copy(), x0[others]
+    failures = 0
+    for m in moments:
+        x, stats = step(params, x, m)
+        x15, stats15 = step(params, x15, m[others])
+        failures += stats[5, FAILED]
+        assert not stats[others, FAILED].any()
+        assert np.array_equal(x[others], x15)
+        assert np.array_equal(stats[others], stats15)
+    assert failures > 0
+    alone = x0[others[3]][None]
+    for m in moments:
+        alone, _ = step(params, alone, m[others[3]][None])
+    assert np.array_equal(alone[0], x[others[3]])
 
 
 # -- the paper's Example 2 ---------------------------------------------------------------
@@ -126,8 +198,7 @@ def test_isotropic_friction_gives_zero_displacement_for_the_paper_gait():
 
 def net_force_and_torque(x, v, mu_t, mu_n):
     """Net friction force and torque about the centroid on nodes ``x`` moving at ``v``."""
-    f = np.zeros_like(x)
-    add_friction(x, v, mu_t, mu_n, x[1, 0] - x[0, 0], f)
+    f = friction_force(x, v, mu_t, mu_n, x[1, 0] - x[0, 0])
     r = x - x.mean(axis=0)
     return np.array([*f.sum(axis=0), (r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]).sum()])
 
