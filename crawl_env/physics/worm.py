@@ -74,6 +74,7 @@ MAX_NEWTON_STEP = 2.0  # in rest lengths; a larger Newton update is treated as d
 REUSE_RATIO = 0.01  # keep the factored Newton matrix while the residual falls faster
 PARALLEL_MIN_BATCH = 4  # batches at least this large are spread over the CPU cores
 STEP_ROUNDOFF = 1e-13  # in rest lengths; a Newton update this small is at round-off
+PREDICTED_FRACTION = 1.0  # converged when the predicted next residual is below this * tol
 
 # stats columns of ``advance``: Newton updates, substep halvings, failed flag, and the work
 # behind the updates (factorisations of the Newton matrix, residual evaluations)
@@ -215,7 +216,13 @@ def step(params: WormParams, x: np.ndarray, moments: np.ndarray, friction=None):
 
 def advance(params: WormParams, x, full_moments, friction, out, stats) -> None:
     """Kernel entry with caller-owned buffers (the envs' hot path); never raises on a
-    failed worm: ``stats[w, FAILED] == 1`` and ``out[w] == x[w]`` flag it."""
+    failed worm: ``stats[w, FAILED] == 1`` and ``out[w] == x[w]`` flag it.
+
+    ``x, out: (batch, n_nodes, 2)``, ``full_moments, friction: (batch, n_nodes)`` float64,
+    ``stats: (batch, N_STATS)`` int64, all C-contiguous (the kernels do not check bounds).
+    """
+    if stats.shape != (x.shape[0], N_STATS) or out.shape != x.shape:
+        raise ValueError(f"advance needs stats: (batch, {N_STATS}) and out shaped like x")
     kernel = _advance_parallel if x.shape[0] >= PARALLEL_MIN_BATCH else _advance_serial
     kernel(x, full_moments, friction, *params.kernel_args, out, stats)
 
@@ -274,12 +281,16 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
     more than ``1 / REUSE_RATIO`` (see the module docstring); the first iteration reuses the
     previous stage's factors when they were made with the same ``c`` (``work[9]``).
 
-    Converged when ``max |R| <= tol_abs``, or when the Newton update is at round-off
-    (``<= STEP_ROUNDOFF * l0``, for stiff settings whose residual cannot reach the
-    tolerance). ``prm = (l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter)``. Returns the
-    iteration count, or -1 on failure; ``budget[0]`` (iterations left in the control
-    interval) is charged for every iteration and ends the solve when it runs out;
-    ``budget[1]``, ``budget[2]`` count factorisations and residual evaluations.
+    Converged when ``max |R| <= tol_abs``; or, after an update, when the residual it leaves
+    behind, predicted from the last contraction (``R_k^2 / R_{k-1}``), is below
+    ``PREDICTED_FRACTION * tol_abs`` (this saves the residual that would only confirm it);
+    or when the Newton update is at round-off (``<= STEP_ROUNDOFF * l0``, for stiff settings
+    whose residual cannot reach the tolerance).
+
+    ``prm = (l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter)``. Returns the iteration count,
+    or -1 on failure; ``budget[0]`` (iterations left in the control interval) is charged
+    for every iteration and ends the solve when it runs out; ``budget[1]``, ``budget[2]``
+    count factorisations and residual evaluations.
     """
     l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter = prm
     res, disp, rhs, da, db, seg, chord, lu_coef = (
@@ -308,6 +319,9 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
                 if not factor_worm_pivoting(ab, piv):
                     return -1
             lu_coef[0] = c
+        # the residual after this update, estimated from the last contraction (linear
+        # convergence, pessimistic once Newton converges quadratically)
+        predicted = rnorm * rnorm / previous if it > 0 else np.inf
         previous = rnorm
         for i in range(n_nodes):
             rhs[2 * i] = -res[i, 0]
@@ -320,7 +334,7 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
         for i in range(n_nodes):
             xn[i, 0] += rhs[2 * i]
             xn[i, 1] += rhs[2 * i + 1]
-        if update <= STEP_ROUNDOFF * l0:
+        if update <= STEP_ROUNDOFF * l0 or predicted <= PREDICTED_FRACTION * tol_abs:
             return it + 1
     return -1
 
