@@ -18,7 +18,9 @@ Prints five tables:
    against the machine's scalar and vector peaks;
 5. the distribution of step times (median, 99th percentile, max) of a native vector env of
    16 worms at the defaults and at two extreme settings (``max_moment=100``; ``mu_t=1,
-   mu_n=1e-6``), with the fraction of worm steps that failed within the solver's caps.
+   mu_n=1e-6``), with the fraction of worm steps that failed within the solver's caps;
+6. the cost of an exact gradient (``physics.worm_adjoint``) of a 1000-step displacement
+   against the forward pass alone.
 
 Swimmer needs ``pip install "gymnasium[mujoco]"`` (``make bench`` installs it). Each row
 is timed after a warm-up (compiled kernels, caches); rates are env steps per second, all
@@ -228,16 +230,50 @@ def step_time_distribution(steps: int) -> None:
         times, failed = [], 0
         for i in range(steps + 10):
             start = time.perf_counter()
-            env.step(env.action_space.sample())
+            *_, truncated, _ = env.step(env.action_space.sample())
             if i >= 10:
                 times.append(time.perf_counter() - start)
-                failed += int(env.unwrapped.core.failed.sum())
+                failed += int(truncated.sum())  # episodes of 1000 steps: only failures
         t = np.array(times) * 1e3
         share = failed / (16 * steps)
         print(
             f"{name:24s} {np.median(t):10.2f} {np.percentile(t, 99):8.2f} {t.max():8.2f} "
             f"{share:8.1%}"
         )
+
+
+def gradient_cost() -> None:
+    """One displacement gradient over 1000 random steps against the forward pass alone."""
+    from crawl_env.physics.worm import N_STATS, WormParams, advance, pad_moments, straight_positions
+    from crawl_env.physics.worm_adjoint import displacement_and_grad
+
+    params = WormParams()
+    x0 = straight_positions(params)
+    moments = np.random.default_rng(0).uniform(-1, 1, (1000, params.n_segments - 1))
+    full = pad_moments(moments, params.n_nodes)
+    friction = np.ones((1, params.n_nodes))
+    stats = np.zeros((1, N_STATS), dtype=np.int64)
+
+    def forward():
+        x, out = x0[None].copy(), np.empty((1, params.n_nodes, 2))
+        for m in full:
+            advance(params, x, m[None], friction, out, stats)
+            x, out = out, x
+
+    forward()
+    displacement_and_grad(params, x0, moments[:10])
+    start = time.perf_counter()
+    forward()
+    seconds_forward = time.perf_counter() - start
+    start = time.perf_counter()
+    displacement_and_grad(params, x0, moments)
+    seconds_gradient = time.perf_counter() - start
+    print("\nExact gradient of a 1000-step displacement (forward recorded + adjoint)")
+    print(f"  forward pass alone   {seconds_forward * 1e3:8.1f} ms")
+    print(
+        f"  value and gradient   {seconds_gradient * 1e3:8.1f} ms "
+        f"({seconds_gradient / seconds_forward:.2f}x the forward pass)"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -309,6 +345,7 @@ def main(argv: list[str] | None = None) -> None:
 
     profile_worm(args.steps)
     step_time_distribution(max(100, args.steps // 10))
+    gradient_cost()
 
 
 if __name__ == "__main__":

@@ -197,6 +197,37 @@ def solve_worm(ab, piv, rhs):
             rhs[j] = acc * ab[j, kl]
 
 
+@njit(cache=True)
+def solve_worm_transposed(ab, piv, rhs):
+    """Solve ``A^T y = rhs`` in place with the factors of :func:`factor_worm` or
+    :func:`factor_worm_pivoting` (the discrete adjoint's solves).
+
+    The elimination is ``M A = U`` with ``M = L_{n-1}^{-1} P_{n-1} ... L_0^{-1} P_0``, so
+    ``A^{-T} = M^T U^{-T}``: a forward substitution with ``U^T``, then the eliminations
+    transposed, last first, each followed by its row swap.
+    """
+    n = ab.shape[0]
+    kl = BAND
+    fast = piv[0] == NO_SWAPS
+    reach = BAND if fast else 2 * BAND  # super-diagonals of U
+    for j in range(n):
+        acc = rhs[j]
+        for c in range(max(0, j - reach), j):
+            acc -= ab[c, j - c + kl] * rhs[c]
+        rhs[j] = acc * ab[j, kl] if fast else acc / ab[j, kl]
+    for j in range(n - 1, -1, -1):
+        acc = rhs[j]
+        for r in range(j + 1, min(n - 1, j + kl) + 1):
+            acc -= ab[r, j - r + kl] * rhs[r]
+        rhs[j] = acc
+        if not fast:
+            p = piv[j]
+            if p != j:
+                tmp = rhs[j]
+                rhs[j] = rhs[p]
+                rhs[p] = tmp
+
+
 def to_band(a: np.ndarray, kl: int, ku: int) -> np.ndarray:
     """Compact storage of a dense banded matrix (entries outside the band are dropped)."""
     n = a.shape[0]

@@ -363,10 +363,16 @@ def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget):
 @njit(cache=True)
 def _advance_one(
     x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
-    max_step_iterations, out, stats,
+    max_step_iterations, out, stats, record, record_h,
 ):  # fmt: skip
     """One control interval of one worm ``x -> out``; ``stats: (N_STATS,)`` (see
-    ``step``). On failure ``out`` is left equal to ``x``."""
+    ``step``). On failure ``out`` is left equal to ``x``.
+
+    ``record: (capacity, 3, n_nodes, 2)``, ``record_h: (capacity,)``: each accepted SDIRK2
+    step, in order, as its start, stage-1 and stage-2 solutions and its size (for the
+    adjoint, ``worm_adjoint``); capacity 0 records nothing. Returns the number of steps
+    taken, which exceeds the capacity when the record was too short (it is then partial).
+    """
     n_nodes = x.shape[0]
     work = _scratch(n_nodes)
     ab = np.empty((2 * n_nodes, band_width(BAND, BAND)))
@@ -377,8 +383,8 @@ def _advance_one(
     budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one
     out[:] = x
-    iters = 0
     halvings = 0
+    taken = 0
     failed = False
     for h_nominal in substeps:
         pos = 0
@@ -388,6 +394,12 @@ def _advance_one(
             h = h_nominal * size / ticks
             it = _sdirk_step(out, moments, weights, h, prm, xn, ab, piv, work, budget)
             if it >= 0:
+                if taken < record_h.shape[0]:
+                    record[taken, 0] = out
+                    record[taken, 1] = work[5]
+                    record[taken, 2] = xn
+                    record_h[taken] = h
+                taken += 1
                 out[:] = xn
                 pos += size
                 if level > 0 and pos % (2 * size) == 0:
@@ -408,6 +420,7 @@ def _advance_one(
     stats[FAILED] = 1 if failed else 0
     stats[FACTORIZATIONS] = budget[1]
     stats[RESIDUALS] = budget[2]
+    return taken
 
 
 @njit(cache=True)
@@ -416,10 +429,11 @@ def _advance_serial(
     max_step_iterations, out, stats,
 ):  # fmt: skip
     """``_advance_one`` for each worm of the batch, on this thread."""
+    record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in range(x.shape[0]):
         _advance_one(
             x[w], moments[w], weights[w], substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
-            max_halvings, max_step_iterations, out[w], stats[w],
+            max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
         )  # fmt: skip
 
 
@@ -436,8 +450,9 @@ def _advance_parallel(
     Each worm has its own Newton iteration, substep halving and scratch: a worm that needs
     many halvings delays, but never changes, the others.
     """
+    record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in prange(x.shape[0]):
         _advance_one(
             x[w], moments[w], weights[w], substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
-            max_halvings, max_step_iterations, out[w], stats[w],
+            max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
         )  # fmt: skip

@@ -199,6 +199,30 @@ def add_internal_forces(seg, chord, moments, l0, k_s, k_b, scale, out):
 
 
 @njit(cache=True)
+def moment_force_vjp(seg, chord, l0, v, out):
+    """``out[i] = g_i . v`` for every interior node ``i``, ``g_i = dG/dM_i`` the internal
+    force of a unit moment at node ``i`` (``G`` is linear in the moments), ``v: (n_nodes, 2)``;
+    ``out: (n_nodes,)``, the ends are set to zero."""
+    n_nodes = v.shape[0]
+    l_min = LEVER_MIN * l0
+    out[0] = 0.0
+    out[n_nodes - 1] = 0.0
+    for i in range(1, n_nodes - 1):
+        tx = chord[i, 0]
+        ty = chord[i, 1]
+        psi_m, _, phi_m, _ = _lever(seg[i - 1, 0] * tx + seg[i - 1, 1] * ty, l_min)
+        psi_p, _, phi_p, _ = _lever(seg[i, 0] * tx + seg[i, 1] * ty, l_min)
+        cm = -0.5 * psi_m * phi_p
+        cp = -0.5 * psi_p * phi_m
+        # G gets (cm ty, -cm tx) at i-1, (cp ty, -cp tx) at i+1, -(cm + cp) of that at i
+        out[i] = (
+            cm * (ty * v[i - 1, 0] - tx * v[i - 1, 1])
+            + cp * (ty * v[i + 1, 0] - tx * v[i + 1, 1])
+            - (cm + cp) * (ty * v[i, 0] - tx * v[i, 1])
+        )
+
+
+@njit(cache=True)
 def add_friction(chord, disp, weights, mu_t, mu_n, out):
     """Add the friction term ``m_i D_i disp_i`` to ``out: (n_nodes, 2)``."""
     dmu = mu_n - mu_t

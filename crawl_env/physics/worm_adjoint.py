@@ -1,0 +1,222 @@
+"""Exact gradients of the worm's discrete trajectory: the discrete adjoint of its implicit steps.
+
+The forward pass is the solver of ``physics.worm`` itself (the same kernel, recording every
+accepted SDIRK2 step: its start ``x0``, its stage solutions ``X1, X2`` and its size ``h``,
+halved substeps included). Each stage solves ``R(X; b, M) = W D(X)(X - b) - c G(X; M) = 0``
+with ``c = gamma h``; by the implicit function theorem ``dX = R_X^{-1} (W D(X) db +
+c dG/dM dM)``, with ``R_X`` the Newton matrix at the stage solution. The backward pass walks
+the recorded steps in reverse, and for each stage, with ``lam = dJ/dX``:
+
+    mu = R_X^{-T} lam          (the analytic Newton matrix, banded LU, a transposed solve)
+    dJ/db += W D(X) mu         (D is symmetric)
+    dJ/dM += c (dG/dM)^T mu    (G is linear in the moments: ``moment_force_vjp``)
+
+and stage 2's base ``b = x0 + (1 - gamma)/gamma (X1 - x0)`` hands its share to ``X1`` and
+``x0``. The gradient is that of the discrete map whose stages are solved exactly: with the
+default ``newton_tol`` the recorded stages carry Newton's error (about ``1e-4 l0``), and the
+gradient is exact to that order; ``newton_tol=1e-15`` (Newton to round-off) makes it exact
+to round-off, which the tests check against central finite differences.
+
+The objective is a weighted sum of the centroid's x coordinates along the trajectory,
+``J = sum_k w_k xbar_k`` (``xbar_k`` after ``k`` control steps, ``k = 0 .. T``): the
+displacement is ``w_T = 1/L, w_0 = -1/L``, a mean speed over a window its difference over
+the window's duration. Under isotropic friction ``J`` does not depend on the moments, and
+neither does its gradient: it vanishes to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from crawl_env.physics.banded import (
+    BAND,
+    band_width,
+    factor_worm,
+    factor_worm_pivoting,
+    solve_worm_transposed,
+)
+from crawl_env.physics.worm import (
+    FAILED,
+    GAMMA,
+    N_STATS,
+    RATIO,
+    WormParams,
+    _advance_one,
+    pad_moments,
+)
+from crawl_env.physics.worm_forces import (
+    CHORD_COLS,
+    SEG_COLS,
+    add_friction,
+    geometry,
+    moment_force_vjp,
+    newton_matrix,
+)
+
+
+class GradientError(RuntimeError):
+    """The forward pass failed (a step exceeded the solver's caps): no gradient exists."""
+
+
+@njit(cache=True)
+def _stage_adjoint(X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam, grad_m,
+                   lam_base, work):  # fmt: skip
+    """One stage backwards: ``lam = dJ/dX`` in; ``grad_m += c (dG/dM)^T mu`` and
+    ``lam_base = W D(X) mu`` (``dJ/db``) out, ``mu = R_X^{-T} lam``. False if the Newton
+    matrix cannot be factored."""
+    seg, chord, disp, rhs, ab, piv, da, db, gm = work
+    n_nodes = X.shape[0]
+    geometry(X, l0, seg, chord)
+    for i in range(n_nodes):
+        disp[i, 0] = X[i, 0] - base[i, 0]
+        disp[i, 1] = X[i, 1] - base[i, 1]
+    newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
+    if not factor_worm(ab, piv):
+        newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
+                      da, db)  # fmt: skip
+        if not factor_worm_pivoting(ab, piv):
+            return False
+    for i in range(n_nodes):
+        rhs[2 * i] = lam[i, 0]
+        rhs[2 * i + 1] = lam[i, 1]
+    solve_worm_transposed(ab, piv, rhs)
+    mu = rhs.reshape((n_nodes, 2))
+    moment_force_vjp(seg, chord, l0, mu, gm)
+    for i in range(n_nodes):
+        grad_m[i] += c * gm[i]
+    lam_base[:] = 0.0
+    add_friction(chord, mu, weights, mu_t, mu_n, lam_base)
+    return True
+
+
+@njit(cache=True)
+def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t, mu_n, lam,
+                  grad_m):  # fmt: skip
+    """One control step backwards through its ``taken`` recorded SDIRK2 steps: ``lam`` is
+    ``dJ/dx`` after the step on entry and before it on exit; ``grad_m: (n_nodes,)`` receives
+    ``dJ/dM`` of the step's held moments. False if a matrix cannot be factored."""
+    n_nodes = lam.shape[0]
+    work = (
+        np.empty((n_nodes - 1, SEG_COLS)),
+        np.empty((n_nodes, CHORD_COLS)),
+        np.empty((n_nodes, 2)),
+        np.empty(2 * n_nodes),
+        np.empty((2 * n_nodes, band_width(BAND, BAND))),
+        np.empty(2 * n_nodes, dtype=np.int64),
+        np.empty((3, 2, 2)),
+        np.empty((3, 2, 2)),
+        np.empty(n_nodes),
+    )
+    base = np.empty((n_nodes, 2))
+    lam_b = np.empty((n_nodes, 2))
+    lam_x1 = np.empty((n_nodes, 2))
+    grad_m[:] = 0.0
+    for s in range(taken - 1, -1, -1):
+        x0, x1, x2 = record[s, 0], record[s, 1], record[s, 2]
+        c = GAMMA * record_h[s]
+        for i in range(n_nodes):
+            for d in range(2):
+                base[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
+        # stage 2: X2 solves R(X2; b2), b2 = (1 - RATIO) x0 + RATIO X1
+        if not _stage_adjoint(x2, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam,
+                              grad_m, lam_b, work):  # fmt: skip
+            return False
+        for i in range(n_nodes):
+            for d in range(2):
+                lam_x1[i, d] = RATIO * lam_b[i, d]
+                lam[i, d] = (1.0 - RATIO) * lam_b[i, d]
+        # stage 1: X1 solves R(X1; x0)
+        if not _stage_adjoint(x1, x0, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam_x1,
+                              grad_m, lam_b, work):  # fmt: skip
+            return False
+        for i in range(n_nodes):
+            for d in range(2):
+                lam[i, d] += lam_b[i, d]
+    return True
+
+
+def centroid_functional_and_grad(
+    params: WormParams,
+    x0: np.ndarray,
+    moments: np.ndarray,
+    weights: np.ndarray,
+    friction: np.ndarray | None = None,
+):
+    """``J = sum_k weights[k] xbar_k`` along the trajectory of ``moments`` from ``x0``, and
+    its exact gradient.
+
+    Parameters
+    ----------
+    x0 : (n_nodes, 2) initial positions.
+    moments : (T, n_segments - 1) interior moments of each control step.
+    weights : (T + 1,) weight of the centroid's x coordinate after each step (0 = start).
+    friction : (n_nodes,) per-node friction multipliers held throughout, default 1.
+
+    Returns
+    -------
+    J : float
+    grad_moments : (T, n_segments - 1)
+    grad_x0 : (n_nodes, 2)
+    x_final : (n_nodes, 2)
+
+    Raises
+    ------
+    GradientError if a forward step fails within the solver's caps.
+    """
+    moments = np.asarray(moments, dtype=np.float64)
+    weights = np.asarray(weights, dtype=np.float64)
+    n = params.n_nodes
+    steps = moments.shape[0]
+    if moments.shape != (steps, n - 2) or weights.shape != (steps + 1,):
+        raise ValueError(
+            f"moments must be (T, {n - 2}) and weights (T + 1,), got {moments.shape} and "
+            f"{weights.shape}"
+        )
+    w_node = np.ones(n) if friction is None else np.asarray(friction, dtype=np.float64)
+    full = pad_moments(moments, n)
+    x = np.array(x0, dtype=np.float64)
+    if x.shape != (n, 2):
+        raise ValueError(f"x0 must have shape ({n}, 2), got {x.shape}")
+    records, centroid_x = [], [x[:, 0].mean()]
+    stats = np.zeros(N_STATS, dtype=np.int64)
+    capacity = params.n_substeps
+    for k in range(steps):
+        while True:  # grow the record until the step fits (a step is deterministic)
+            record = np.empty((capacity, 3, n, 2))
+            record_h = np.empty(capacity)
+            out = np.empty_like(x)
+            taken = _advance_one(x, full[k], w_node, *params.kernel_args, out, stats, record,
+                                 record_h)  # fmt: skip
+            if taken <= capacity:
+                break
+            capacity = 2 * taken
+        if stats[FAILED]:
+            raise GradientError(f"the forward step {k} failed within the solver's caps")
+        records.append((record, record_h, taken))
+        x = out
+        centroid_x.append(x[:, 0].mean())
+    value = float(np.dot(weights, centroid_x))
+    lam = np.zeros((n, 2))
+    lam[:, 0] = weights[steps] / n
+    grad = np.zeros((steps, n))
+    l0, k_s, k_b = params.rest_length, params.stretch_stiffness, params.bend_stiffness
+    for k in range(steps - 1, -1, -1):
+        record, record_h, taken = records[k]
+        ok = _step_adjoint(record, record_h, taken, full[k], w_node, l0, k_s, k_b, params.mu_t,
+                           params.mu_n, lam, grad[k])  # fmt: skip
+        if not ok:
+            raise GradientError(f"the Newton matrix of step {k} cannot be factored")
+        lam[:, 0] += weights[k] / n
+    return value, grad[:, 1:-1], lam, x
+
+
+def displacement_and_grad(params: WormParams, x0, moments, friction=None):
+    """The centroid's displacement along +x in body lengths after ``moments: (T, n - 2)``
+    from ``x0``, its gradient ``(T, n - 2)`` and its gradient with respect to ``x0``."""
+    steps = np.asarray(moments).shape[0]
+    weights = np.zeros(steps + 1)
+    weights[0], weights[steps] = -1.0 / params.length, 1.0 / params.length
+    value, grad_m, grad_x0, _ = centroid_functional_and_grad(params, x0, moments, weights,
+                                                             friction)  # fmt: skip
+    return value, grad_m, grad_x0
