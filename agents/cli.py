@@ -4,6 +4,7 @@
     crawl train --resume runs/Worm-v0-seed0-...  # continue an interrupted run
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
+    crawl optimize worm-periodic                 # the optimal periodic gait (the yardstick)
     crawl paper example1 | example2              # the paper's figures (agents.example1/2)
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
@@ -124,6 +125,44 @@ def run_inchworm_baseline(args) -> None:
     )
 
 
+def add_optimize_parser(subparsers) -> None:
+    from agents.optimize import PERIODS
+
+    parser = subparsers.add_parser(
+        "optimize", help="optimal open-loop gaits of the worm (exact gradients, L-BFGS-B)"
+    )
+    kinds = parser.add_subparsers(dest="kind", required=True, metavar="KIND")
+    helps = {
+        "worm-periodic": "the best periodic moment sequence (period searched)",
+        "worm-episode": "the best open-loop sequence of a whole episode",
+    }
+    for kind, text in helps.items():
+        sub = kinds.add_parser(kind, help=text)
+        source = sub.add_mutually_exclusive_group()
+        source.add_argument("--run", metavar="RUN_DIR", help="a run's env; its policy starts too")
+        source.add_argument("--config", help="a YAML experiment file's env")
+        sub.add_argument("--env-id", default="crawl_env/Worm-v0", help="default: Worm-v0")
+        sub.add_argument("--env-kwargs", type=json.loads, default={}, help="env kwargs, JSON")
+        sub.add_argument(
+            "--periods",
+            type=int,
+            nargs="+",
+            default=list(PERIODS),
+            help=f"periods to search, control steps (default: {list(PERIODS)})",
+        )
+        sub.add_argument("--random-starts", type=int, default=1, help="per period (default: 1)")
+        sub.add_argument("--maxiter", type=int, default=200, help="L-BFGS-B iterations per run")
+        sub.add_argument("--seed", type=int, default=0, help="random starts' seed")
+        sub.add_argument("--out", default="runs/optimize", help="default: runs/optimize")
+        sub.set_defaults(command=run_optimize)
+
+
+def run_optimize(args) -> dict:
+    from agents import optimize
+
+    return (optimize.main_periodic if args.kind == "worm-periodic" else optimize.main_episode)(args)
+
+
 def add_paper_parser(subparsers) -> None:
     parser = subparsers.add_parser("paper", help="reproduce the paper's figures")
     parser.add_argument("example", choices=sorted(PAPER_EXAMPLES), help="which figure")
@@ -212,6 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_train_parser(subparsers)
     add_eval_parser(subparsers)
     add_baseline_parser(subparsers)
+    add_optimize_parser(subparsers)
     add_paper_parser(subparsers)
     add_sweep_parser(subparsers)
     return parser

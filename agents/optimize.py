@@ -1,0 +1,380 @@
+"""Optimal open-loop gaits of the worm: the yardstick no policy can beat from the same start.
+
+The worm is deterministic, so the best open-loop sequence of moments from the reset state
+bounds every policy's return. Two problems, both solved by a bounded quasi-Newton method
+(``scipy.optimize.minimize(method="L-BFGS-B")``, ``|M_i| <= max_moment``) on exact gradients
+of the discrete solver (``crawl_env.physics.worm_adjoint``):
+
+* ``worm-periodic``: a sequence of ``P`` control steps repeated, its mean speed over a
+  window after a transient (defaults 1 s and 3 s), ``P`` searched, from several starts (the
+  best sine of the same period, random ones, a learned policy's last ``P`` actions);
+* ``worm-episode``: the whole episode's ``T x (n - 1)`` moments from the straight start,
+  started from the best periodic gait (or a policy's actions).
+
+Speeds are reported over the env's episode (1000 steps, 50 s, from the straight start), the
+duration ``crawl eval`` measures a policy over, and checked under 4x the substeps with a
+100x tighter Newton tolerance, as ``crawl eval --verify`` does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from scipy.optimize import minimize
+
+import crawl_env  # noqa: F401  (registers the ids)
+from crawl_env.physics.worm import WormParams, step, straight_positions
+from crawl_env.physics.worm_adjoint import GradientError, centroid_functional_and_grad
+
+PERIODS = (2, 3, 4, 5, 6, 8)
+FAILED_SPEED = -10.0  # objective of a sequence the solver cannot step (body lengths / s)
+
+
+def worm_setup(env_id: str, env_kwargs: dict) -> tuple[WormParams, float, int]:
+    """``(params, max_moment, episode steps)`` of a worm env configured by kwargs."""
+    kwargs = {**env_kwargs, "action_mode": "moments"}
+    env = gym.make(env_id, **kwargs)
+    return env.unwrapped.params, env.unwrapped.max_moment, env.spec.max_episode_steps
+
+
+def refined(params: WormParams) -> WormParams:
+    """4x the substeps and a 100x tighter Newton tolerance (``crawl eval --verify``)."""
+    return dataclasses.replace(
+        params, n_substeps=4 * params.n_substeps, newton_tol=params.newton_tol / 100.0
+    )
+
+
+def tile(theta: np.ndarray, steps: int) -> np.ndarray:
+    """The periodic sequence ``theta: (P, n - 1)`` repeated over ``steps`` control steps."""
+    return theta[np.arange(steps) % len(theta)]
+
+
+def window_weights(steps: int, transient: int, dt: float, length: float) -> np.ndarray:
+    """Weights of ``centroid_functional_and_grad`` for the mean speed (L/s) over steps
+    ``transient .. steps``."""
+    weights = np.zeros(steps + 1)
+    scale = 1.0 / ((steps - transient) * dt * length)
+    weights[transient], weights[steps] = -scale, scale
+    return weights
+
+
+def speed_of(params: WormParams, moments: np.ndarray, transient: int = 0) -> float:
+    """Mean speed (L/s) of ``moments: (T, n - 1)`` from the straight start over steps
+    ``transient .. T``; ``FAILED_SPEED`` if the solver cannot step it."""
+    x = straight_positions(params)[None]
+    start = None
+    for k, m in enumerate(moments):
+        if k == transient:
+            start = x[0, :, 0].mean()
+        x, stats = step(params, x, m[None])
+        if stats[0, 2]:
+            return FAILED_SPEED
+    if start is None:
+        start = x[0, :, 0].mean()
+    seconds = (len(moments) - transient) * params.dt
+    return float((x[0, :, 0].mean() - start) / (seconds * params.length))
+
+
+def _objective(params, x0, steps, weights, expand, reduce):
+    """``f(z) -> (-speed, -grad)`` for L-BFGS-B: ``expand`` maps the variables to the moments
+    ``(steps, n - 1)``, ``reduce`` maps the moments' gradient back."""
+    history = []
+
+    def f(z):
+        try:
+            value, grad, _, _ = centroid_functional_and_grad(params, x0, expand(z), weights)
+        except GradientError:
+            history.append(FAILED_SPEED)
+            return -FAILED_SPEED, np.zeros_like(z)
+        history.append(value)
+        return -value, -reduce(grad)
+
+    return f, history
+
+
+def optimize_periodic(
+    params: WormParams,
+    max_moment: float,
+    period: int,
+    start: np.ndarray,
+    transient: int = 20,
+    window: int = 60,
+    maxiter: int = 200,
+) -> dict:
+    """Best periodic gait of ``period`` steps from ``start: (period, n - 1)``: mean speed
+    over ``window`` steps after ``transient``; returns ``theta``, ``speed`` and ``history``
+    (the objective at every evaluation)."""
+    steps = transient + window
+    n_act = params.n_segments - 1
+    x0 = straight_positions(params)
+    weights = window_weights(steps, transient, params.dt, params.length)
+    index = np.arange(steps) % period
+
+    def expand(z):
+        return z.reshape(period, n_act)[index]
+
+    def reduce(grad):
+        out = np.zeros((period, n_act))
+        np.add.at(out, index, grad)
+        return out.ravel()
+
+    f, history = _objective(params, x0, steps, weights, expand, reduce)
+    bounds = [(-max_moment, max_moment)] * (period * n_act)
+    z0 = np.clip(start, -max_moment, max_moment).ravel()
+    result = minimize(f, z0, jac=True, method="L-BFGS-B", bounds=bounds,
+                      options={"maxiter": maxiter})  # fmt: skip
+    theta = result.x.reshape(period, n_act)
+    return {"theta": theta, "speed": float(-result.fun), "history": history,
+            "iterations": int(result.nit)}  # fmt: skip
+
+
+def optimize_episode(
+    params: WormParams, max_moment: float, start: np.ndarray, maxiter: int = 150
+) -> dict:
+    """Best open-loop sequence ``(T, n - 1)`` from the straight start, from ``start``:
+    the episode's mean speed (L/s)."""
+    steps, n_act = start.shape
+    x0 = straight_positions(params)
+    weights = window_weights(steps, 0, params.dt, params.length)
+
+    def expand(z):
+        return z.reshape(steps, n_act)
+
+    def reduce(grad):
+        return grad.ravel()
+
+    f, history = _objective(params, x0, steps, weights, expand, reduce)
+    bounds = [(-max_moment, max_moment)] * (steps * n_act)
+    z0 = np.clip(start, -max_moment, max_moment).ravel()
+    result = minimize(f, z0, jac=True, method="L-BFGS-B", bounds=bounds,
+                      options={"maxiter": maxiter})  # fmt: skip
+    return {"moments": result.x.reshape(steps, n_act), "speed": float(-result.fun),
+            "history": history, "iterations": int(result.nit)}  # fmt: skip
+
+
+def sine_start(params: WormParams, max_moment: float, period: int, k: float) -> np.ndarray:
+    """The travelling sine of period ``period`` steps and wave number ``k``, sampled at the
+    middle of each control step (as the wave mode does), ``(period, n - 1)``."""
+    omega = 2.0 * math.pi / (period * params.dt)
+    t = (np.arange(period) + 0.5) * params.dt
+    s = params.arc_length[1:-1]
+    return max_moment * np.sin(omega * t[:, None] - k * s[None, :])
+
+
+def periodic_search(
+    params: WormParams,
+    max_moment: float,
+    periods=PERIODS,
+    k_start: float = 9.163,
+    policy_actions: np.ndarray | None = None,
+    random_starts: int = 1,
+    seed: int = 0,
+    maxiter: int = 200,
+    log=print,
+) -> dict:
+    """Every period in ``periods`` from the sine, ``random_starts`` random sequences and the
+    policy's last actions; the best result with every run's speed in ``runs``."""
+    rng = np.random.default_rng(seed)
+    n_act = params.n_segments - 1
+    runs, best = [], None
+    for period in periods:
+        starts = {"sine": sine_start(params, max_moment, period, k_start)}
+        for i in range(random_starts):
+            starts[f"random{i}"] = rng.uniform(-max_moment, max_moment, (period, n_act))
+        if policy_actions is not None:
+            starts["policy"] = max_moment * policy_actions[-period:]
+        for name, start in starts.items():
+            begin = time.perf_counter()
+            result = optimize_periodic(params, max_moment, period, start, maxiter=maxiter)
+            runs.append({"period": period, "start": name, "speed": result["speed"],
+                         "iterations": result["iterations"]})  # fmt: skip
+            seconds = time.perf_counter() - begin
+            log(f"  period {period:2d} from {name:8s}: {result['speed']:.4f} L/s "
+                f"({result['iterations']} iterations, {seconds:.1f} s)")  # fmt: skip
+            if best is None or result["speed"] > best["speed"]:
+                best = {**result, "period": period, "start": name}
+    best["runs"] = runs
+    return best
+
+
+def plot_gait(moments: np.ndarray, max_moment: float, dt: float, path: Path, title: str) -> None:
+    """Kymograph of ``moments: (steps, n - 1)``: time across, head at the top."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    image = ax.imshow(moments.T, aspect="auto", cmap="coolwarm", vmin=-max_moment,
+                      vmax=max_moment, origin="upper", interpolation="nearest",
+                      extent=(0, len(moments) * dt, moments.shape[1] + 0.5, 0.5))  # fmt: skip
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("t (s), the last control steps")
+    ax.set_ylabel("interior node (head at the top)")
+    ax.set_title(title)
+    fig.colorbar(image, ax=ax, label="bending moment")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_history(history: list[float], path: Path, title: str) -> None:
+    """The objective (mean speed) at each evaluation of the optimiser."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(np.maximum(history, 0.0), lw=1)
+    ax.set_xlabel("objective evaluation")
+    ax.set_ylabel("mean speed (L/s)")
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def episode_report(params: WormParams, moments: np.ndarray) -> dict:
+    """Speed over the episode and its change under 4x substeps / newton_tol / 100."""
+    speed = speed_of(params, moments)
+    fine = speed_of(refined(params), moments)
+    return {"episode_speed": speed, "verify_speed": fine,
+            "verify_relative_change": abs(fine - speed) / abs(speed)}  # fmt: skip
+
+
+def write_result(out: Path, name: str, result: dict, moments: np.ndarray, max_moment: float,
+                 params: WormParams, title: str) -> dict:  # fmt: skip
+    """``name.json``, ``name_gait.png`` (the last 2 s) and ``name_history.png`` in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    plot_gait(moments[-40:], max_moment, params.dt, out / f"{name}_gait.png", title)
+    plot_history(result["history"], out / f"{name}_history.png", f"{title}: convergence")
+    (out / f"{name}.json").write_text(json.dumps(result, indent=2))
+    return result
+
+
+def env_of(args) -> tuple[str, dict]:
+    """``(env_id, env_kwargs)`` from ``--run`` (its config), ``--config`` or ``--env-id`` /
+    ``--env-kwargs``."""
+    from agents.config import load_config
+
+    if args.run:
+        cfg = load_config(Path(args.run) / "config.yaml")
+        return cfg.env_id, cfg.env_kwargs
+    if args.config:
+        cfg = load_config(Path(args.config))
+        return cfg.env_id, cfg.env_kwargs
+    return args.env_id, args.env_kwargs
+
+
+def policy_actions(run_dir: str | None, seed: int = 0) -> np.ndarray | None:
+    """The actions of one deterministic episode of the run's policy (moments mode only)."""
+    if not run_dir:
+        return None
+    from agents.evaluate import evaluate_policy, load_run
+
+    model, obs_normalizer, cfg, _ = load_run(Path(run_dir))
+    if cfg.env_kwargs.get("action_mode", "moments") != "moments" or "Wave" in cfg.env_id:
+        return None
+    result = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.seed + 10_000)
+    return np.clip(np.asarray(result["episodes"][0]["actions"]), -1.0, 1.0)
+
+
+def periodic_optimum(env_id: str, env_kwargs: dict, policy=None, periods=PERIODS,
+                     random_starts: int = 1, seed: int = 0, maxiter: int = 200,
+                     log=print) -> dict:  # fmt: skip
+    """The best periodic gait of a worm env, as the JSON-able record ``crawl optimize
+    worm-periodic`` writes (and ``crawl eval`` compares with)."""
+    params, max_moment, steps = worm_setup(env_id, env_kwargs)
+    begin = time.perf_counter()
+    best = periodic_search(params, max_moment, periods, policy_actions=policy,
+                           random_starts=random_starts, seed=seed, maxiter=maxiter,
+                           log=log)  # fmt: skip
+    moments = tile(best["theta"], steps)
+    report = episode_report(params, moments)
+    return {
+        "kind": "worm-periodic",
+        "env_id": env_id,
+        "env_kwargs": env_kwargs,
+        "period": best["period"],
+        "start": best["start"],
+        "window_speed": best["speed"],
+        "speed": report["episode_speed"],
+        "seconds": steps * params.dt,
+        "verify_speed": report["verify_speed"],
+        "verify_relative_change": report["verify_relative_change"],
+        "theta": best["theta"].tolist(),
+        "runs": best["runs"],
+        "history": best["history"],
+        "wall_clock_seconds": time.perf_counter() - begin,
+    }
+
+
+def main_periodic(args) -> dict:
+    """``crawl optimize worm-periodic``."""
+    env_id, env_kwargs = env_of(args)
+    params, max_moment, steps = worm_setup(env_id, env_kwargs)
+    print(f"{env_id} {env_kwargs or ''}: periodic gaits of {list(args.periods)} steps")
+    result = periodic_optimum(env_id, env_kwargs, policy_actions(args.run), args.periods,
+                              args.random_starts, args.seed, args.maxiter)  # fmt: skip
+    out = Path(args.out)
+    moments = tile(np.asarray(result["theta"]), steps)
+    title = f"optimal periodic gait: {result['speed']:.3f} L/s, period {result['period']}"
+    write_result(out, "worm_periodic", result, moments, max_moment, params, title)
+    print(
+        f"best: period {result['period']} (from {result['start']}), {result['speed']:.4f} L/s "
+        f"over {result['seconds']:g} s from the straight start; verify (4x substeps): "
+        f"{100 * result['verify_relative_change']:.2f}%"
+    )
+    print(f"wrote {out}/worm_periodic.json, worm_periodic_gait.png, worm_periodic_history.png")
+    return result
+
+
+def main_episode(args) -> dict:
+    """``crawl optimize worm-episode``."""
+    env_id, env_kwargs = env_of(args)
+    params, max_moment, steps = worm_setup(env_id, env_kwargs)
+    actions = policy_actions(args.run)
+    if actions is not None:
+        start, origin = max_moment * actions, "policy"
+    else:
+        print("the start: the best periodic gait")
+        periodic = periodic_optimum(env_id, env_kwargs, None, args.periods, 1, args.seed,
+                                    args.maxiter)  # fmt: skip
+        start, origin = tile(np.asarray(periodic["theta"]), steps), "periodic"
+    print(f"{env_id}: the whole {steps}-step episode from the {origin} gait")
+    begin = time.perf_counter()
+    best = optimize_episode(params, max_moment, start, args.maxiter)
+    report = episode_report(params, best["moments"])
+    result = {
+        "kind": "worm-episode",
+        "env_id": env_id,
+        "env_kwargs": env_kwargs,
+        "start": origin,
+        "start_speed": speed_of(params, start),
+        "speed": report["episode_speed"],
+        "seconds": steps * params.dt,
+        "verify_speed": report["verify_speed"],
+        "verify_relative_change": report["verify_relative_change"],
+        "iterations": best["iterations"],
+        "history": best["history"],
+        "moments": best["moments"].tolist(),
+        "wall_clock_seconds": time.perf_counter() - begin,
+    }
+    out = Path(args.out)
+    title = f"optimal episode: {result['speed']:.3f} L/s over {result['seconds']:g} s"
+    write_result(out, "worm_episode", result, best["moments"], max_moment, params, title)
+    print(
+        f"episode optimum: {result['speed']:.4f} L/s (start {result['start_speed']:.4f}), "
+        f"{best['iterations']} iterations; verify (4x substeps): "
+        f"{100 * result['verify_relative_change']:.2f}%"
+    )
+    print(f"wrote {out}/worm_episode.json, worm_episode_gait.png, worm_episode_history.png")
+    return result

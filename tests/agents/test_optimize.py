@@ -1,0 +1,65 @@
+"""Optimal open-loop gaits: the optimiser improves its starts, its speeds are the env's."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents import optimize
+from agents.cli import main
+
+SMALL = {"n_segments": 6}
+
+
+@pytest.fixture(scope="module")
+def small_worm():
+    return optimize.worm_setup("crawl_env/Worm-v0", SMALL)
+
+
+def test_periodic_optimum_beats_its_sine_start_and_respects_the_bounds(small_worm):
+    params, max_moment, _ = small_worm
+    start = optimize.sine_start(params, max_moment, 4, k=2.0 * np.pi)
+    before = optimize.speed_of(params, optimize.tile(start, 40), transient=10)
+    result = optimize.optimize_periodic(params, max_moment, 4, start, transient=10, window=30,
+                                        maxiter=30)  # fmt: skip
+    assert result["speed"] > before + 0.05
+    assert np.abs(result["theta"]).max() <= max_moment
+    assert result["speed"] == pytest.approx(
+        optimize.speed_of(params, optimize.tile(result["theta"], 40), transient=10), rel=1e-12
+    )
+
+
+def test_optimal_moments_replayed_through_the_env_move_it_as_far(small_worm):
+    """The optimiser's solver is the env's: the same moments as actions give the same speed."""
+    params, max_moment, _ = small_worm
+    theta = np.random.default_rng(0).uniform(-1, 1, (4, params.n_segments - 1))
+    moments = optimize.tile(max_moment * theta, 60)
+    env = gym.make("crawl_env/Worm-v0", reset_noise_scale=0.0, **SMALL).unwrapped
+    env.reset(seed=0)
+    start = env.centroid[0]
+    for m in moments:
+        env.step(m / max_moment)
+    env_speed = (env.centroid[0] - start) / (60 * params.dt)
+    assert optimize.speed_of(params, moments) == pytest.approx(env_speed, rel=1e-12, abs=1e-15)
+
+
+def test_episode_optimum_improves_on_its_periodic_start(small_worm):
+    params, max_moment, _ = small_worm
+    start = optimize.tile(optimize.sine_start(params, max_moment, 4, 2.0 * np.pi), 80)
+    result = optimize.optimize_episode(params, max_moment, start, maxiter=15)
+    assert result["speed"] > optimize.speed_of(params, start)
+    assert result["moments"].shape == start.shape
+
+
+def test_optimize_command_writes_the_gait_and_verifies_it(tmp_path, capsys):
+    main(["optimize", "worm-periodic", "--periods", "4", "--env-kwargs", json.dumps(SMALL),
+          "--maxiter", "20", "--out", str(tmp_path)])  # fmt: skip
+    result = json.loads((tmp_path / "worm_periodic.json").read_text())
+    assert result["period"] == 4 and result["seconds"] == pytest.approx(50.0)
+    assert result["verify_relative_change"] < 0.05
+    for name in ("worm_periodic_gait.png", "worm_periodic_history.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert "worm_periodic.json" in capsys.readouterr().out
