@@ -7,7 +7,9 @@ of the discrete solver (``crawl_env.physics.worm_adjoint``):
 
 * ``worm-periodic``: a sequence of ``P`` control steps repeated, its mean speed over a
   window after a transient (defaults 1 s and 3 s), ``P`` searched, from several starts (the
-  best sine of the same period, random ones, a learned policy's last ``P`` actions);
+  best sine of the same period, random ones, a learned policy's last ``P`` actions); even
+  periods glide-symmetric (see ``optimize_periodic``); of all runs, the gait fastest over a
+  whole episode wins;
 * ``worm-episode``: the whole episode's ``T x (n - 1)`` moments from the straight start,
   started from the best periodic gait (or a policy's actions).
 
@@ -32,7 +34,7 @@ import crawl_env  # noqa: F401  (registers the ids)
 from crawl_env.physics.worm import WormParams, step, straight_positions
 from crawl_env.physics.worm_adjoint import GradientError, centroid_functional_and_grad
 
-PERIODS = (2, 3, 4, 5, 6, 8)
+PERIODS = (2, 3, 4, 5, 6, 8, 10)
 FAILED_SPEED = -10.0  # objective of a sequence the solver cannot step (body lengths / s)
 
 
@@ -98,6 +100,12 @@ def _objective(params, x0, steps, weights, expand, reduce):
     return f, history
 
 
+def glide(half: np.ndarray) -> np.ndarray:
+    """The period of a glide-symmetric gait from its first half: ``theta[p + P/2] =
+    -theta[p]``, ``half: (P/2, n - 1)`` -> ``(P, n - 1)``."""
+    return np.concatenate([half, -half])
+
+
 def optimize_periodic(
     params: WormParams,
     max_moment: float,
@@ -109,28 +117,39 @@ def optimize_periodic(
 ) -> dict:
     """Best periodic gait of ``period`` steps from ``start: (period, n - 1)``: mean speed
     over ``window`` steps after ``transient``; returns ``theta``, ``speed`` and ``history``
-    (the objective at every evaluation)."""
+    (the objective at every evaluation).
+
+    An even period is searched among glide-symmetric gaits (the second half of the period
+    mirrors the first, ``theta[p + P/2] = -theta[p]``, as a travelling wave does): a gait
+    without it turns the worm a little every period, so over an episode it crawls in
+    circles however fast its window. An odd period is searched unconstrained.
+    """
     steps = transient + window
     n_act = params.n_segments - 1
     x0 = straight_positions(params)
     weights = window_weights(steps, transient, params.dt, params.length)
     index = np.arange(steps) % period
+    symmetric = period % 2 == 0
+    rows = period // 2 if symmetric else period
+
+    def full(z):
+        theta = z.reshape(rows, n_act)
+        return glide(theta) if symmetric else theta
 
     def expand(z):
-        return z.reshape(period, n_act)[index]
+        return full(z)[index]
 
     def reduce(grad):
         out = np.zeros((period, n_act))
         np.add.at(out, index, grad)
-        return out.ravel()
+        return (out[:rows] - out[rows:] if symmetric else out).ravel()
 
     f, history = _objective(params, x0, steps, weights, expand, reduce)
-    bounds = [(-max_moment, max_moment)] * (period * n_act)
-    z0 = np.clip(start, -max_moment, max_moment).ravel()
+    bounds = [(-max_moment, max_moment)] * (rows * n_act)
+    z0 = np.clip(start[:rows], -max_moment, max_moment).ravel()
     result = minimize(f, z0, jac=True, method="L-BFGS-B", bounds=bounds,
                       options={"maxiter": maxiter})  # fmt: skip
-    theta = result.x.reshape(period, n_act)
-    return {"theta": theta, "speed": float(-result.fun), "history": history,
+    return {"theta": full(result.x), "speed": float(-result.fun), "history": history,
             "iterations": int(result.nit)}  # fmt: skip
 
 
@@ -170,6 +189,7 @@ def sine_start(params: WormParams, max_moment: float, period: int, k: float) -> 
 def periodic_search(
     params: WormParams,
     max_moment: float,
+    steps: int,
     periods=PERIODS,
     k_start: float = 9.163,
     policy_actions: np.ndarray | None = None,
@@ -179,7 +199,8 @@ def periodic_search(
     log=print,
 ) -> dict:
     """Every period in ``periods`` from the sine, ``random_starts`` random sequences and the
-    policy's last actions; the best result with every run's speed in ``runs``."""
+    policy's last actions; the result whose gait is fastest over an episode of ``steps``
+    from the straight start (``episode_speed``), with every run in ``runs``."""
     rng = np.random.default_rng(seed)
     n_act = params.n_segments - 1
     runs, best = [], None
@@ -192,12 +213,15 @@ def periodic_search(
         for name, start in starts.items():
             begin = time.perf_counter()
             result = optimize_periodic(params, max_moment, period, start, maxiter=maxiter)
-            runs.append({"period": period, "start": name, "speed": result["speed"],
+            result["episode_speed"] = speed_of(params, tile(result["theta"], steps))
+            runs.append({"period": period, "start": name, "window_speed": result["speed"],
+                         "episode_speed": result["episode_speed"],
                          "iterations": result["iterations"]})  # fmt: skip
             seconds = time.perf_counter() - begin
-            log(f"  period {period:2d} from {name:8s}: {result['speed']:.4f} L/s "
+            log(f"  period {period:2d} from {name:8s}: {result['speed']:.4f} L/s over the "
+                f"window, {result['episode_speed']:.4f} over the episode "
                 f"({result['iterations']} iterations, {seconds:.1f} s)")  # fmt: skip
-            if best is None or result["speed"] > best["speed"]:
+            if best is None or result["episode_speed"] > best["episode_speed"]:
                 best = {**result, "period": period, "start": name}
     best["runs"] = runs
     return best
@@ -294,7 +318,7 @@ def periodic_optimum(env_id: str, env_kwargs: dict, policy=None, periods=PERIODS
     worm-periodic`` writes (and ``crawl eval`` compares with)."""
     params, max_moment, steps = worm_setup(env_id, env_kwargs)
     begin = time.perf_counter()
-    best = periodic_search(params, max_moment, periods, policy_actions=policy,
+    best = periodic_search(params, max_moment, steps, periods, policy_actions=policy,
                            random_starts=random_starts, seed=seed, maxiter=maxiter,
                            log=log)  # fmt: skip
     moments = tile(best["theta"], steps)
