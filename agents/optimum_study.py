@@ -2,14 +2,14 @@
 
     python -m agents.optimum_study --out out/optimum     # about 15 minutes on 2 cores
 
-For each ``K = mu_n / mu_t`` (``mu_n = 1``) the best periodic gait (``agents.optimize``,
-even periods 2-8, glide-symmetric, from the sine and a random start) and the best travelling
-sine wave of the baseline grid, each as a speed over the 50-s episode from the straight start; the optimal
-gait's wave speed ``c = omega / k`` (from the phase of its fundamental along the body) gives
-``U / c``, drawn against the resistive-force-theory bound ``(K - 1) / K`` that a wave of
-large amplitude approaches. Then the same at ``K = 10`` against ``max_moment /
-bend_stiffness``. Writes ``optimum_vs_K.csv``, ``optimum_vs_moment.csv`` and
-``optimum_study.png``.
+For each ``K = mu_n / mu_t`` (``mu_n = 1``): the best periodic gait (``agents.optimize``;
+even periods 2-8, glide-symmetric, from the sine and a random start) and the best
+travelling sine wave of the baseline grid, each as a speed over the 50-s episode from the
+straight start. The optimal gait's wave speed ``c = omega / k`` (from the phase of its
+fundamental along the body) gives ``U / c``, drawn against the resistive-force-theory bound
+``(K - 1) / K`` that a wave of large amplitude approaches. Then the same at ``K = 10``
+against ``max_moment / bend_stiffness``. Writes ``optimum_vs_K.csv``,
+``optimum_vs_moment.csv`` and ``optimum_study.png``.
 """
 
 from __future__ import annotations
