@@ -4,7 +4,7 @@
 * Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
   timing (steps per half cycle) and the rear/front split searched.
 
-``best_for`` / ``speed_for`` / ``describe`` pick the family from the env id.
+``best_for`` / ``speed_for`` pick the family from the env id's body (``crawl_env.body_of``).
 
 
 The amplitude is ``max_moment`` (the largest moment an action can ask for). The default grid
@@ -23,7 +23,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from agents.gaits import rollout_wave
+from agents.gaits import rollout_inchworm, rollout_wave
+from crawl_env import body_of
 
 INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
 
@@ -104,14 +105,8 @@ def speed_over(gait: dict, seconds: float, env_kwargs: dict | None = None) -> fl
     return rollout_wave(amplitude, gait["omega"], gait["k"], seconds, env_kwargs)["speed"]
 
 
-def is_sheet(env_id: str) -> bool:
-    return gym.spec(env_id).entry_point.endswith(":SheetEnv")
-
-
 def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list[dict]:
     """Every inchworm timing in ``INCHWORM_STEPS``^2 and rear/front split; speed rows."""
-    from agents.example1 import rollout_inchworm
-
     env_kwargs = env_kwargs or {}
     n_steps, n_bands = sheet_steps(seconds, env_kwargs)
     rows = []
@@ -133,7 +128,7 @@ def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
 
 def best_for(env_id: str, env_kwargs: dict) -> dict:
     """The best open-loop gait of the env's family (a few seconds of rollouts)."""
-    if is_sheet(env_id):
+    if body_of(env_id) == "sheet":
         rows = inchworm_grid(env_kwargs)
         return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
     return {"kind": "worm-wave", **best_gait(env_kwargs)}
@@ -141,9 +136,7 @@ def best_for(env_id: str, env_kwargs: dict) -> dict:
 
 def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
     """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
-    if is_sheet(env_id):
-        from agents.example1 import rollout_inchworm
-
+    if body_of(env_id) == "sheet":
         n_steps, _ = sheet_steps(seconds, env_kwargs)
         return rollout_inchworm(
             n_steps,

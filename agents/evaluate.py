@@ -16,6 +16,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from agents import baseline
 from agents.config import ExperimentConfig, load_config
+from crawl_env import body_of
 
 SNAPSHOT_EVERY = 100  # steps between body snapshots in the track plot
 GIF_FRAMES = 200  # one frame per control step for the first 200 steps (10 s at dt=0.05)
@@ -81,11 +82,11 @@ def replay(actions: np.ndarray, cfg: ExperimentConfig, seed: int, env_kwargs: di
 
 
 def refined_kwargs(cfg: ExperimentConfig) -> dict:
-    """The config's env kwargs with 4x the implicit substeps and, for envs solved by Newton,
-    a 100x tighter Newton tolerance."""
+    """The config's env kwargs with 4x the implicit substeps and, for the worm (solved by
+    Newton), a 100x tighter Newton tolerance."""
     env = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped
     refined = {**cfg.env_kwargs, "n_substeps": 4 * env.n_substeps}
-    if hasattr(env.params, "newton_tol"):
+    if body_of(cfg.env_id) == "worm":
         refined["newton_tol"] = env.params.newton_tol / 100.0
     return refined
 
@@ -160,7 +161,7 @@ def plot_track(episode: dict, path: Path, title: str) -> None:
     plt.close(fig)
 
 
-def plot_actions(episode: dict, path: Path, unwrapped, gait: dict) -> None:
+def plot_actions(episode: dict, path: Path, unwrapped, gait: dict, body: str) -> None:
     """PNG of what the policy does. Wave mode: the wave in force ``(A, omega, k)`` over the
     episode, with the best open-loop wave dashed. Otherwise a kymograph of the actions over
     the last ``ACTION_WINDOW`` steps: time against action index (worm: the moment at each
@@ -173,7 +174,7 @@ def plot_actions(episode: dict, path: Path, unwrapped, gait: dict) -> None:
     if episode["wave"] is not None:
         fig = plot_wave(plt, episode["wave"], unwrapped, gait)
     else:
-        fig = plot_kymograph(plt, episode["actions"], unwrapped)
+        fig = plot_kymograph(plt, episode["actions"], unwrapped, body)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -196,14 +197,14 @@ def plot_wave(plt, wave: np.ndarray, unwrapped, gait: dict):
     return fig
 
 
-def plot_kymograph(plt, actions: np.ndarray, unwrapped):
+def plot_kymograph(plt, actions: np.ndarray, unwrapped, body: str):
     """Figure: the last ``ACTION_WINDOW`` rows of ``actions: (steps, n_act)`` as an image."""
     from matplotlib.ticker import MaxNLocator
 
     dt = unwrapped.params.dt
     window = actions[-ACTION_WINDOW:]
     start = (len(actions) - len(window)) * dt
-    sheet = hasattr(unwrapped.params, "n_bands")
+    sheet = body == "sheet"
     first = 0 if sheet else 1  # the worm's action j is the moment at node j + 1
     fig, ax = plt.subplots(figsize=(8, 4))
     end, rows = start + len(window) * dt, window.shape[1]
@@ -266,7 +267,7 @@ def main(args) -> dict:
     plot_path = run_dir / "eval_track.png"
     plot_track(first, plot_path, f"{cfg.env_id}: {first['speed']:.3f} L/s")
     unwrapped = result["env"]
-    plot_actions(first, run_dir / "eval_actions.png", unwrapped, gait)
+    plot_actions(first, run_dir / "eval_actions.png", unwrapped, gait, body_of(cfg.env_id))
     if args.video:
         write_gif(first["frames"], run_dir / "eval.gif", unwrapped.metadata["render_fps"])
     (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))

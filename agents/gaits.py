@@ -1,4 +1,14 @@
-"""Open-loop gaits: the paper's travelling wave of bending moments, run through Worm-v0."""
+"""Open-loop gaits, both families, each run through its env from the straight/flat start.
+
+* The worm's travelling wave of bending moments ``M_i = A sin(omega t - k s_i)`` (the
+  paper's Example 2 gait; ``crawl_env.physics.wave`` writes it once for the env too),
+  ``rollout_wave``.
+* The sheet's inchworm: lift the rear and contract, lift the front and relax,
+  ``inchworm_action`` and ``rollout_inchworm``.
+
+``agents.baseline`` searches each family for its best member; the paper's figure scripts
+(``agents.paper``) and the demo run them too.
+"""
 
 from __future__ import annotations
 
@@ -8,13 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 import crawl_env  # noqa: F401  (registers the ids)
-
-
-def wave_moments(
-    arc_length: np.ndarray, t: float, amplitude: float, omega: float, k: float
-) -> np.ndarray:
-    """``M_i = A sin(omega t - k s_i)`` at the interior nodes, ``arc_length: (n_nodes,)``."""
-    return amplitude * np.sin(omega * t - k * arc_length[1:-1])
+from crawl_env.physics.wave import held_wave
 
 
 def rollout_wave(
@@ -36,12 +40,10 @@ def rollout_wave(
     env = gym.make("crawl_env/Worm-v0", max_episode_steps=None, **kwargs).unwrapped
     env.reset(seed=seed)
     dt = env.params.dt
-    s = env.params.arc_length
     n_steps = int(round(seconds / dt))
     track = [env.centroid.copy()]
     for step in range(n_steps):
-        m = wave_moments(s, (step + 0.5) * dt, amplitude, omega, k)
-        env.step(m / env.max_moment)
+        env.step(held_wave(env.params, step, amplitude, omega, k) / env.max_moment)
         track.append(env.centroid.copy())
     track = np.asarray(track)
     displacement = (track[-1, 0] - track[0, 0]) / env.params.length
@@ -51,3 +53,52 @@ def rollout_wave(
         "track": track,
         "positions": env.positions,
     }
+
+
+def inchworm_action(
+    step: int,
+    n_bands: int,
+    contract_steps: int = 4,
+    relax_steps: int | None = None,
+    rear_bands: int | None = None,
+) -> np.ndarray:
+    """Sheet-v0 action ``(2 n_bands,)`` of the open-loop inchworm at ``step``.
+
+    For ``contract_steps`` steps every band contracts fully while the rear (the first
+    ``rear_bands`` bands, default half of them) is lifted, so the body shrinks towards its
+    anchored front; for the next ``relax_steps`` (default: as many) every band relaxes while
+    the front is lifted, so the body grows away from its anchored rear. Each cycle moves the
+    sheet along +x.
+    """
+    relax_steps = contract_steps if relax_steps is None else relax_steps
+    rear_bands = n_bands // 2 if rear_bands is None else rear_bands
+    contracting = step % (contract_steps + relax_steps) < contract_steps
+    rear = np.arange(n_bands) < rear_bands
+    lifted = rear if contracting else ~rear
+    contraction = np.full(n_bands, 1.0 if contracting else -1.0)
+    return np.concatenate([contraction, np.where(lifted, -1.0, 1.0)]).astype(np.float32)
+
+
+def rollout_inchworm(
+    n_steps: int = 200,
+    contract_steps: int = 4,
+    relax_steps: int | None = None,
+    rear_bands: int | None = None,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
+) -> dict:
+    """Run the inchworm through ``crawl_env/Sheet-v0`` for ``n_steps`` steps.
+
+    Returns ``displacement`` (the return: body-centroid displacement along +x, body
+    lengths), ``speed`` (body lengths per unit time) and ``seconds`` (simulated time).
+    """
+    env = gym.make("crawl_env/Sheet-v0", max_episode_steps=None, **(env_kwargs or {}))
+    env.reset(seed=seed)
+    n_bands = env.unwrapped.params.n_bands
+    displacement = 0.0
+    for step in range(n_steps):
+        action = inchworm_action(step, n_bands, contract_steps, relax_steps, rear_bands)
+        displacement += float(env.step(action)[1])
+    seconds = n_steps * env.unwrapped.params.dt
+    env.close()
+    return {"displacement": displacement, "speed": displacement / seconds, "seconds": seconds}

@@ -36,6 +36,7 @@ import numpy as np
 import yaml
 
 from agents.config import build_dataclass, config_from_dict, load_config
+from crawl_env import body_of
 
 KINDS = ("train", "baseline")
 STATUSES = ("ok", "error", "unfinished")  # of a trial in results.csv
@@ -171,9 +172,9 @@ def trial_config(base: dict, kind: str, params: dict):
 
 
 def anisotropy(env_id: str, env_kwargs: dict) -> float:
-    """``K = mu_n / mu_t`` of an env (NaN for envs without it); also validates the kwargs."""
+    """``K = mu_n / mu_t`` of a worm env (NaN for the sheet); also validates the kwargs."""
     params = gym.make(env_id, **env_kwargs).unwrapped.params
-    return float(getattr(params, "anisotropy", np.nan))
+    return float(params.anisotropy) if body_of(env_id) == "worm" else float("nan")
 
 
 def run_trial(params: dict, sweep: SweepConfig, base: dict, out: str) -> None:

@@ -2,13 +2,17 @@
 
 Importing the package registers its environment ids with Gymnasium (idempotently):
 
-=============================  ==========================================================
-id                             body
-=============================  ==========================================================
-``crawl_env/Worm-v0``          the overdamped worm driven by bending moments (Example 2)
-``crawl_env/WormWave-v1``      the same worm, actions are traveling-wave parameters
-``crawl_env/Sheet-v0``         the contractile finite-element sheet (Example 1)
-=============================  ==========================================================
+=============================  =========  ================================================
+id                             body       what it is
+=============================  =========  ================================================
+``crawl_env/Worm-v0``          worm       the overdamped worm driven by bending moments
+                                          (Example 2)
+``crawl_env/WormWave-v1``      worm       the same worm, actions are travelling-wave
+                                          parameters
+``crawl_env/Sheet-v0``         sheet      the contractile finite-element sheet (Example 1)
+=============================  =========  ================================================
+
+``body_of(env_id)`` reads the body from the table (``ENV_SPECS``).
 
 The physics follows J. J. Munoz, L. Condamin and D. Doste, *On the net displacement of
 contact surface centroid in contractile bodies*: under homogeneous isotropic viscous
@@ -18,51 +22,79 @@ or friction that changes in space or time. See ``crawl_env.physics`` for the con
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import gymnasium as gym
 
 __version__ = "0.1.0"
 
-# (id, entry point, vector entry point or None, default kwargs, max_episode_steps)
-ENV_SPECS: tuple[tuple[str, str, str | None, dict, int], ...] = (
-    (
+
+class EnvEntry(NamedTuple):
+    """One registered id. ``body`` names the body it simulates (``"worm"`` or ``"sheet"``):
+    the one place that says so, for code that depends on it (the open-loop gait family of
+    ``agents.baseline``, the solver refinement of ``crawl eval --verify``, ...)."""
+
+    id: str
+    entry_point: str
+    vector_entry_point: str | None
+    kwargs: dict
+    max_episode_steps: int
+    body: str
+
+
+ENV_SPECS: tuple[EnvEntry, ...] = (
+    EnvEntry(
         "crawl_env/Worm-v0",
         "crawl_env.envs.worm:WormEnv",
         "crawl_env.vector:WormVectorEnv",
         {},
         1000,
+        "worm",
     ),
-    (
+    EnvEntry(
         "crawl_env/WormWave-v1",
         "crawl_env.envs.worm:WormEnv",
         "crawl_env.vector:WormVectorEnv",
         {"action_mode": "wave"},
         1000,
+        "worm",
     ),
-    (
+    EnvEntry(
         "crawl_env/Sheet-v0",
         "crawl_env.envs.sheet:SheetEnv",
         "crawl_env.vector:SheetVectorEnv",
         {},
         200,
+        "sheet",
     ),
 )
+BODIES = ("worm", "sheet")
 
 
 def register_envs() -> None:
     """Register every crawl_env id with Gymnasium; calling it again changes nothing."""
-    for env_id, entry_point, vector_entry_point, kwargs, max_steps in ENV_SPECS:
-        if env_id not in gym.registry:
+    for entry in ENV_SPECS:
+        if entry.id not in gym.registry:
             gym.register(
-                id=env_id,
-                entry_point=entry_point,
-                vector_entry_point=vector_entry_point,
-                kwargs=dict(kwargs),
-                max_episode_steps=max_steps,
+                id=entry.id,
+                entry_point=entry.entry_point,
+                vector_entry_point=entry.vector_entry_point,
+                kwargs=dict(entry.kwargs),
+                max_episode_steps=entry.max_episode_steps,
             )
+
+
+def body_of(env_id: str) -> str:
+    """The body (``"worm"`` or ``"sheet"``) of a crawl_env id; ``ValueError`` for others."""
+    for entry in ENV_SPECS:
+        if entry.id == env_id:
+            return entry.body
+    known = ", ".join(entry.id for entry in ENV_SPECS)
+    raise ValueError(f"env_id {env_id!r} is not a crawl_env id; known: {known}")
 
 
 register_envs()
 
-ENV_IDS: tuple[str, ...] = tuple(spec[0] for spec in ENV_SPECS)
+ENV_IDS: tuple[str, ...] = tuple(entry.id for entry in ENV_SPECS)
 
-__all__ = ["ENV_IDS", "ENV_SPECS", "register_envs", "__version__"]
+__all__ = ["BODIES", "ENV_IDS", "ENV_SPECS", "EnvEntry", "body_of", "register_envs", "__version__"]

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import settings
 from scipy.integrate import solve_ivp
 
+from crawl_env.physics.wave import held_wave
 from crawl_env.physics.worm import WormParams, straight_positions
 from crawl_env.physics.worm_forces import CHORD_MIN, add_internal_forces
 
@@ -18,12 +19,6 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 PAPER_GAIT = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
-
-
-def gait_moments(params: WormParams, step: int, amplitude: float, omega: float, k: float):
-    """The paper's wave sampled at the middle of control interval ``step``: ``(n - 1,)``."""
-    t = (step + 0.5) * params.dt
-    return amplitude * np.sin(omega * t - k * params.arc_length[1:-1])
 
 
 def _velocity(params: WormParams, moments: np.ndarray):
@@ -54,7 +49,7 @@ def reference_trajectory(params: WormParams, seconds: float, **gait) -> np.ndarr
     x = straight_positions(params).ravel()
     for step in range(int(round(seconds / params.dt))):
         moments = np.zeros(params.n_nodes)
-        moments[1:-1] = gait_moments(params, step, **gait)
+        moments[1:-1] = held_wave(params, step, **gait)
         sol = solve_ivp(
             _velocity(params, moments),
             (0.0, params.dt),

@@ -14,6 +14,7 @@ from gymnasium import spaces
 
 from crawl_env.physics.checks import check_action, check_int, check_positive, check_real
 from crawl_env.physics.friction import resolve_friction
+from crawl_env.physics.wave import travelling_wave
 from crawl_env.physics.worm import WormParams, advance, straight_positions
 from crawl_env.physics.worm_features import observe
 
@@ -196,9 +197,7 @@ class WormBatch:
         amplitude, omega, k = self.wave_parameters().T
         dt = self.params.dt
         phase_mid = self.phase + 0.5 * omega * dt
-        self._moments[:, 1:-1] = amplitude[:, None] * np.sin(
-            phase_mid[:, None] - k[:, None] * self._arc_interior[None, :]
-        )
+        self._moments[:, 1:-1] = travelling_wave(amplitude, phase_mid, k, self._arc_interior)
         self.phase = (self.phase + omega * dt) % (2.0 * math.pi)
 
     def _write_wave_observation(self) -> None:

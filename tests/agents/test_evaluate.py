@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from agents.evaluate import plot_actions, run_episode
+from crawl_env import body_of
 
 
 class ConstantPolicy:
@@ -28,7 +29,7 @@ def test_wave_mode_episode_records_the_wave_in_force_and_plots_it(tmp_path):
     assert episode["wave"].shape == (40, 3)
     assert episode["wave"] == pytest.approx(np.tile(expected, (40, 1)))
     path = tmp_path / "actions.png"
-    plot_actions(episode, path, unwrapped, {"omega": 31.4, "k": 9.2})
+    plot_actions(episode, path, unwrapped, {"omega": 31.4, "k": 9.2}, "worm")
     assert path.stat().st_size > 0
 
 
@@ -40,5 +41,5 @@ def test_other_modes_record_no_wave_and_plot_a_kymograph(env_id, tmp_path):
     assert episode["wave"] is None
     assert episode["actions"].shape == (30, action.size)
     path = tmp_path / "actions.png"
-    plot_actions(episode, path, env.unwrapped, {})
+    plot_actions(episode, path, env.unwrapped, {}, body_of(env_id))
     assert path.stat().st_size > 0

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import crawl_env  # noqa: F401  (registers the ids)
-from agents.example1 import inchworm_action, rollout_inchworm
+from agents.gaits import inchworm_action, rollout_inchworm
 from crawl_env.envs.sheet import SheetEnv
 
 ENV_ID = "crawl_env/Sheet-v0"

@@ -9,15 +9,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from crawl_env.physics.wave import held_wave
 from crawl_env.physics.worm import WormParams, step, straight_positions
 from crawl_env.physics.worm_forces import add_friction
-from tests.conftest import PAPER_GAIT, gait_moments
+from tests.conftest import PAPER_GAIT
 
 
 def run_gait(params: WormParams, seconds: float, **gait) -> np.ndarray:
     x = straight_positions(params)[None]
     for k in range(int(round(seconds / params.dt))):
-        x, _ = step(params, x, gait_moments(params, k, **gait)[None])
+        x, _ = step(params, x, held_wave(params, k, **gait)[None])
     return x[0]
 
 

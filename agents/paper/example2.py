@@ -1,6 +1,6 @@
 """The paper's Example 2 figure: worm displacement against wave frequency and wave number.
 
-    python -m agents.example2 --out out/example2
+    python -m agents.paper.example2 --out out/example2   # or: crawl paper example2
 
 Sweeps ``omega`` at ``k = 2 pi`` and ``k`` at ``omega = 2 pi`` of the travelling wave
 ``M_i = sin(omega t - k s_i)`` on the default Worm-v0 (``mu_n = 10 mu_t = 1``) and writes

@@ -13,11 +13,12 @@ With an odd number of bands and ``nx`` a multiple of it, the middle band is cent
 contact centroid ``x_s``, so the body centroid moves by ``eps (x_s - x_b)``: the column
 ``predicted_dx`` gives that value and ``body_dx`` should match it.
 
-Run ``python -m agents.example1 --out DIR`` to write ``example1.csv`` and ``example1.png``.
+Run ``python -m agents.paper.example1 --out DIR`` (or ``crawl paper example1 --out DIR``) to
+write ``example1.csv`` and ``example1.png``.
 
-Beyond the paper: with friction fixed nothing crawls, but an inchworm does. ``inchworm_action``
-lifts the rear half and contracts, then lifts the front half and relaxes;
-``rollout_inchworm`` drives ``crawl_env/Sheet-v0`` with it (``--inchworm`` prints its speed).
+Beyond the paper: with friction fixed nothing crawls, but an inchworm does
+(``agents.gaits.inchworm_action``: lift the rear half and contract, then lift the front half
+and relax); ``--inchworm`` prints its speed in ``crawl_env/Sheet-v0``.
 """
 
 from __future__ import annotations
@@ -27,10 +28,9 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
-import crawl_env  # noqa: F401  (registers the ids)
+from agents.gaits import rollout_inchworm
 from crawl_env.physics.sheet import Sheet, SheetParams
 
 
@@ -88,55 +88,6 @@ def run_example1(out_dir: str | Path | None = None, **settings) -> list[dict]:
     if out_dir is not None:
         _write(Path(out_dir), rows)
     return rows
-
-
-def inchworm_action(
-    step: int,
-    n_bands: int,
-    contract_steps: int = 4,
-    relax_steps: int | None = None,
-    rear_bands: int | None = None,
-) -> np.ndarray:
-    """Sheet-v0 action ``(2 n_bands,)`` of the open-loop inchworm at ``step``.
-
-    For ``contract_steps`` steps every band contracts fully while the rear (the first
-    ``rear_bands`` bands, default half of them) is lifted, so the body shrinks towards its
-    anchored front; for the next ``relax_steps`` (default: as many) every band relaxes while
-    the front is lifted, so the body grows away from its anchored rear. Each cycle moves the
-    sheet along +x.
-    """
-    relax_steps = contract_steps if relax_steps is None else relax_steps
-    rear_bands = n_bands // 2 if rear_bands is None else rear_bands
-    contracting = step % (contract_steps + relax_steps) < contract_steps
-    rear = np.arange(n_bands) < rear_bands
-    lifted = rear if contracting else ~rear
-    contraction = np.full(n_bands, 1.0 if contracting else -1.0)
-    return np.concatenate([contraction, np.where(lifted, -1.0, 1.0)]).astype(np.float32)
-
-
-def rollout_inchworm(
-    n_steps: int = 200,
-    contract_steps: int = 4,
-    relax_steps: int | None = None,
-    rear_bands: int | None = None,
-    seed: int = 0,
-    env_kwargs: dict | None = None,
-) -> dict:
-    """Run the inchworm through ``crawl_env/Sheet-v0`` for ``n_steps`` steps.
-
-    Returns ``displacement`` (the return: body-centroid displacement along +x, body
-    lengths), ``speed`` (body lengths per unit time) and ``seconds`` (simulated time).
-    """
-    env = gym.make("crawl_env/Sheet-v0", max_episode_steps=None, **(env_kwargs or {}))
-    env.reset(seed=seed)
-    n_bands = env.unwrapped.params.n_bands
-    displacement = 0.0
-    for step in range(n_steps):
-        action = inchworm_action(step, n_bands, contract_steps, relax_steps, rear_bands)
-        displacement += float(env.step(action)[1])
-    seconds = n_steps * env.unwrapped.params.dt
-    env.close()
-    return {"displacement": displacement, "speed": displacement / seconds, "seconds": seconds}
 
 
 def _write(out_dir: Path, rows: list[dict]) -> None:
