@@ -19,6 +19,8 @@ demo: $(VENV)/.installed
 	$(VENV)/bin/crawl eval "$$(ls -td runs/demo/*/ | head -n 1)" --verify --video
 
 test: $(VENV)/.installed
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 	$(PY) -c "import ray.tune, rl_zoo3"  # the extras' tests skip without them: fail instead
 	$(PY) -m pytest -q
 
