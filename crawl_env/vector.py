@@ -21,10 +21,12 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from crawl_env.envs.keywords import check_keyword_names
 from crawl_env.envs.sheet_batch import SheetBatch
 from crawl_env.envs.worm_batch import WormBatch
 from crawl_env.physics.checks import check_int
@@ -54,6 +56,7 @@ class BatchVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._needs_reset = np.ones(self.num_envs, dtype=bool)
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
         """Reset every env, or those of ``options["reset_mask"]``; env ``i`` is seeded with
@@ -78,9 +81,15 @@ class BatchVectorEnv(VectorEnv):
                 self._rngs[i], _ = seeding.np_random(seeds[i])
             self.core.reset(int(i), self._rngs[i])
             self._elapsed[i] = 0
+        self._needs_reset[mask] = False
         return self.core.obs.copy(), self._with_masks(self.core.info())
 
     def step(self, actions):
+        if self._needs_reset.any():
+            raise ResetNeeded(
+                f"{type(self).__name__}.step() before reset() of env(s) "
+                f"{np.flatnonzero(self._needs_reset).tolist()}: call reset() first"
+            )
         self.core.step(actions)
         self._elapsed += 1
         terminated = np.zeros(self.num_envs, dtype=bool)
@@ -128,9 +137,9 @@ class WormVectorEnv(BatchVectorEnv):
     """
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 1000, **kwargs):
-        if kwargs.pop("render_mode", None) is not None:
-            raise ValueError("render_mode is not supported by the vector env; use gym.make")
-        super().__init__(WormBatch(num_envs, **kwargs), max_episode_steps)
+        super().__init__(
+            _build_core(type(self).__name__, WormBatch, num_envs, kwargs), max_episode_steps
+        )
 
 
 class SheetVectorEnv(BatchVectorEnv):
@@ -144,6 +153,14 @@ class SheetVectorEnv(BatchVectorEnv):
     """
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 200, **kwargs):
-        if kwargs.pop("render_mode", None) is not None:
-            raise ValueError("render_mode is not supported by the vector env; use gym.make")
-        super().__init__(SheetBatch(num_envs, **kwargs), max_episode_steps)
+        super().__init__(
+            _build_core(type(self).__name__, SheetBatch, num_envs, kwargs), max_episode_steps
+        )
+
+
+def _build_core(owner: str, core_class, num_envs: int, kwargs: dict):
+    """``core_class(num_envs, **kwargs)`` once the keywords are checked against ``owner``'s."""
+    check_keyword_names(owner, core_class, kwargs, ("num_envs", "max_episode_steps", "render_mode"))
+    if kwargs.pop("render_mode", None) is not None:
+        raise ValueError("render_mode is not supported by the vector env; use gym.make")
+    return core_class(num_envs, **kwargs)

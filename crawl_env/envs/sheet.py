@@ -29,7 +29,7 @@ class SheetEnv(SingleBodyEnv):
 
     ## Action Space
     ``Box(-1, 1, (n_bands,) or (2 n_bands,), float32)``. Finite values outside ``[-1, 1]``
-    are clipped; NaN, inf or a wrong shape raise ``ValueError``.
+    are clipped; NaN, inf, a wrong shape or anything but real numbers raise ``ValueError``.
 
     | Index               | Meaning                   | Physical value                       |
     |---------------------|---------------------------|--------------------------------------|
@@ -72,24 +72,36 @@ class SheetEnv(SingleBodyEnv):
     ``reward_forward`` and ``reward_ctrl``.
 
     ## Arguments
-    | Argument             | Default | Meaning                                                   |
-    |----------------------|---------|-----------------------------------------------------------|
-    | ``nx``, ``ny``       | 12, 12  | mesh cells along x and y                                  |
-    | ``n_bands``          | 6       | vertical bands (``<= nx``)                                |
-    | ``length``           | 1.0     | side ``L`` of the sheet                                   |
-    | ``youngs_modulus``   | 1.0     | ``E``                                                     |
-    | ``poisson_ratio``    | 0.3     | ``nu`` in ``(-1, 0.5)``                                   |
-    | ``mu``               | 1.0     | friction per unit area of a band in contact               |
-    | ``max_contraction``  | 0.1     | eigenstrain of a fully contracted band                    |
-    | ``friction_control`` | True    | actions also set band friction                            |
-    | ``min_friction``     | 0.0     | multiplier of a fully lifted band (solver floor 1e-3)     |
-    | ``dt``               | 0.05    | step, i.e. ``0.05 mu L^2 / E`` at the defaults            |
-    | ``reset_noise_scale``| 1e-3    | nodal displacement noise at reset, in body lengths        |
-    | ``ctrl_cost_weight`` | 0.0     | weight of the squared-action cost                         |
-    | ``n_substeps``       | 1       | backward-Euler steps per ``dt`` (refine to check accuracy)|
-    | ``render_mode``      | None    | ``"rgb_array"`` or ``None``                               |
+    Each is checked at construction against its range (``crawl_env.envs.keywords``): a
+    value outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that
+    suggests the closest. Choose units in which the dimensional arguments lie in
+    ``[1e-6, 1e6]``.
+
+    | Argument             | Default | Range          | Meaning                                  |
+    |----------------------|---------|----------------|------------------------------------------|
+    | ``nx``, ``ny``       | 12, 12  | 1 .. 64        | mesh cells along x and y                 |
+    | ``n_bands``          | 6       | 1 .. ``nx``    | vertical bands                           |
+    | ``length``           | 1.0     | [1e-6, 1e6]    | side ``L`` of the sheet                  |
+    | ``youngs_modulus``   | 1.0     | [1e-6, 1e6]    | ``E``                                    |
+    | ``poisson_ratio``    | 0.3     | (-1, 0.5)      | ``nu``                                   |
+    | ``mu``               | 1.0     | [1e-6, 1e6]    | friction per unit area of a band         |
+    | ``max_contraction``  | 0.1     | [0, 1)         | eigenstrain of a fully contracted band   |
+    | ``friction_control`` | True    | True, False    | actions also set band friction           |
+    | ``min_friction``     | 0.0     | [0, 1]         | multiplier of a lifted band (floor 1e-3) |
+    | ``dt``               | 0.05    | [1e-6, 1e6],   | step, ``0.05 mu L^2 / E`` at the         |
+    |                      |         | <= 1e4 mu L^2/E| defaults (a longer one is singular)      |
+    | ``reset_noise_scale``| None    | [0, 0.1 / nx]  | nodal noise at reset, body lengths;      |
+    |                      |         | (max(nx, ny))  | None: ``min(1e-3, 0.1 / max(nx, ny))``   |
+    | ``ctrl_cost_weight`` | 0.0     | [0, 1e6]       | weight of the squared-action cost        |
+    | ``n_substeps``       | 1       | 1 .. 64        | backward-Euler steps per ``dt``          |
+    | ``render_mode``      | None    | "rgb_array"    | ``render()`` returns an RGB array        |
+
+    Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 
     ## Version History
+    - v0, unchanged at the defaults: ``reset_noise_scale`` defaults to
+      ``min(1e-3, 0.1 / max(nx, ny))`` and is bounded by a tenth of a cell; ``dt`` is bounded
+      by ``1e4`` viscous times.
     - v0: initial release.
     """
 

@@ -15,10 +15,16 @@ import numba
 import numpy as np
 from gymnasium import spaces
 
+from crawl_env.envs.keywords import SHEET_RANGES, check_ranges
 from crawl_env.physics.checks import check_action, check_int, check_real
 from crawl_env.physics.sheet import Sheet, SheetParams, _measure
 
 UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
+DEFAULT_RESET_NOISE = 1e-3  # body lengths, or a tenth of a cell if that is smaller
+# A step longer than this many viscous times mu L^2 / E would leave the friction term, which
+# alone pins the stiffness's rigid motions, below the round-off of the stiffness: the
+# Cholesky factorisation would break down.
+MAX_VISCOUS_STEPS = 1e4
 
 
 @numba.njit(cache=True)
@@ -100,6 +106,8 @@ class SheetBatch:
     ``reward_forward`` and ``reward_ctrl: (N,)``.
     """
 
+    KEYWORD_RANGES = SHEET_RANGES  # the range of every keyword (crawl_env.envs.keywords)
+
     def __init__(
         self,
         num_worms: int = 1,
@@ -114,10 +122,11 @@ class SheetBatch:
         friction_control: bool = True,
         min_friction: float = 0.0,
         dt: float = 0.05,
-        reset_noise_scale: float = 1e-3,
+        reset_noise_scale: float | None = None,
         ctrl_cost_weight: float = 0.0,
         n_substeps: int = 1,
     ):
+        check_ranges(SHEET_RANGES, locals())
         num = check_int("num_envs", num_worms, 1)
         self.n_substeps = check_int("n_substeps", n_substeps, 1)
         self.params = SheetParams(
@@ -135,7 +144,17 @@ class SheetBatch:
         if not isinstance(friction_control, (bool, np.bool_)):
             raise ValueError(f"friction_control must be True or False, got {friction_control!r}")
         self.friction_control = bool(friction_control)
-        self.reset_noise_scale = check_real("reset_noise_scale", reset_noise_scale, low=0.0)
+        if dt > MAX_VISCOUS_STEPS * self.params.viscous_time:
+            raise ValueError(
+                f"dt must be <= {MAX_VISCOUS_STEPS:g} viscous times mu length^2 / "
+                f"youngs_modulus = {MAX_VISCOUS_STEPS * self.params.viscous_time:g}, got {dt:g}"
+            )
+        cell = 1.0 / max(nx, ny)  # in body lengths
+        if reset_noise_scale is None:
+            reset_noise_scale = min(DEFAULT_RESET_NOISE, 0.1 * cell)
+        self.reset_noise_scale = check_real(
+            "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * cell
+        )
         self.ctrl_cost_weight = check_real("ctrl_cost_weight", ctrl_cost_weight, low=0.0)
         # the solver steps dt / n_substeps; the env reports per control interval dt
         self.sheet = Sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))

@@ -9,6 +9,10 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.error import ResetNeeded
+
+from crawl_env.envs.keywords import check_keyword_names
+from crawl_env.physics.checks import check_action
 
 
 class SingleBodyEnv(gym.Env):
@@ -18,10 +22,12 @@ class SingleBodyEnv(gym.Env):
     core_class: type
 
     def __init__(self, render_mode: str | None = None, **kwargs):
+        check_keyword_names(type(self).__name__, self.core_class, kwargs, ("render_mode",))
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self._batch = self.core_class(1, **kwargs)
+        self._needs_reset = True
         self.params = self._batch.params
         self.action_space = self._batch.single_action_space
         self.observation_space = self._batch.single_observation_space
@@ -40,11 +46,14 @@ class SingleBodyEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self._batch.reset(0, self.np_random)
+        self._needs_reset = False
         self._track = [self.centroid] if self.render_mode else []
         return self._batch.obs[0].copy(), self._info()
 
     def step(self, action):
-        self._batch.step(np.asarray(action)[None])
+        if self._needs_reset:
+            raise ResetNeeded(f"{type(self).__name__}.step() before reset(): call reset() first")
+        self._batch.step(check_action(action, self.action_space.shape)[None])
         if self.render_mode:
             self._track.append(self.centroid)
         return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()

@@ -54,8 +54,8 @@ class WormEnv(SingleBodyEnv):
     moments are sampled at the middle of the interval (zero-order hold). ``k > 0`` is a
     wave travelling head to tail.
 
-    Finite actions outside ``[-1, 1]`` are clipped; NaN, inf or a wrong shape raise
-    ``ValueError``.
+    Finite actions outside ``[-1, 1]`` are clipped; NaN, inf, a wrong shape or anything but
+    real numbers (booleans, complex numbers, strings, objects) raise ``ValueError``.
 
     ## Observation Space
     ``Box(-high, high, (2 n_segments + 2,), float32)`` (``+ 5`` in wave mode), egocentric:
@@ -84,40 +84,51 @@ class WormEnv(SingleBodyEnv):
 
     ## Starting State
     Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
-    uniform noise in ``[-reset_noise_scale, reset_noise_scale]`` (body lengths) on every
-    coordinate. ``reset_noise_scale=0`` gives the exact straight start. In wave mode the
-    phase starts at 0 and the wave ``p`` is observed as 0 until the first action sets it.
+    uniform noise in ``[-reset_noise_scale, reset_noise_scale] L`` on every coordinate.
+    ``reset_noise_scale=0`` gives the exact straight start. In wave mode the phase starts
+    at 0 and the wave ``p`` is observed as 0 until the first action sets it.
 
     ## Episode End
     Never terminates; truncated after 1000 steps (50 s at ``dt=0.05``) by the
     registration's ``max_episode_steps``.
 
     ## Arguments
-    | Argument            | Default     | Meaning                                               |
-    |---------------------|-------------|-------------------------------------------------------|
-    | n_segments          | 20          | segments (``>= 2``)                                   |
-    | length              | 1.0         | body length ``L``                                     |
-    | stretch_stiffness   | 1000.0      | ``k_s``                                               |
-    | bend_stiffness      | 1.0         | ``k_b``                                               |
-    | friction            | ``"paper"`` | preset: ``paper`` (K=10), ``isotropic``, ``agar``     |
-    |                     |             | (K=40), ``water`` (K=1.5); see ``physics.friction``   |
-    | mu_t, mu_n          | None        | explicit coefficients, override the preset            |
-    | max_moment          | 1.0         | moment of a unit action                               |
-    | dt                  | 0.05        | control interval                                      |
-    | action_mode         | "moments"   | ``"moments"`` or ``"wave"``                           |
-    | omega_max           | pi / dt     | wave mode: top frequency (the Nyquist limit of dt)    |
-    | k_max               | pi n / L    | wave mode: top wave number (the grid's Nyquist limit) |
-    | wave_time_constant  | 0.5         | wave mode: lag of the wave behind the action, s (>= 0)|
-    | reset_noise_scale   | 0.001       | reset noise, body lengths (at most ``0.1 L / n``)    |
-    | n_substeps          | 4           | SDIRK2 steps per interval (refine to check accuracy)  |
-    | newton_tol          | 1e-10       | Newton residual tolerance (relative)                  |
-    | render_mode         | None        | ``"rgb_array"``                                       |
+    Each is checked at construction against its range (``crawl_env.envs.keywords``): a
+    value outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that
+    suggests the closest. The model is scale-free; choose units in which the dimensional
+    arguments lie in ``[1e-6, 1e6]`` (the defaults are of order one).
+
+    | Argument           | Default     | Range             | Meaning                               |
+    |--------------------|-------------|-------------------|---------------------------------------|
+    | n_segments         | 20          | 2 .. 200          | segments                              |
+    | length             | 1.0         | [1e-6, 1e6]       | body length ``L``                     |
+    | stretch_stiffness  | 1000.0      | [1e-6, 1e6]       | ``k_s``                               |
+    | bend_stiffness     | 1.0         | [1e-6, 1e6]       | ``k_b``                               |
+    | friction           | ``"paper"`` | preset, any case  | ``paper`` (K=10), ``isotropic``,      |
+    |                    |             |                   | ``agar`` (K=40), ``water`` (K=1.5)    |
+    | mu_t, mu_n         | None        | [1e-6, 1e6]       | explicit coefficients, override it    |
+    | max_moment         | 1.0         | [1e-6, 1e6]       | moment of a unit action               |
+    | dt                 | 0.05        | [1e-6, 1e6]       | control interval                      |
+    | action_mode        | "moments"   | moments, wave     | what an action sets                   |
+    | omega_max          | pi / dt     | (0, pi / dt]      | wave mode: top frequency (Nyquist)    |
+    | k_max              | pi n / L    | (0, pi n / L]     | wave mode: top wave number (Nyquist)  |
+    | wave_time_constant | 0.5         | [0, 1e6]          | wave mode: lag behind the action, s   |
+    | reset_noise_scale  | None        | [0, 0.1 / n]      | reset noise in body lengths; None:    |
+    |                    |             |                   | ``min(1e-3, 0.1 / n)``                |
+    | n_substeps         | 4           | 1 .. 64           | SDIRK2 steps per interval (accuracy)  |
+    | newton_tol         | 1e-10       | [1e-15, 1e-3]     | Newton residual tolerance (relative)  |
+    | render_mode        | None        | None, "rgb_array" | ``render()`` returns an RGB array     |
+
+    Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 
     ## Version History
     * ``WormWave-v1``: the wave follows the action through a first-order lag
       (``wave_time_constant``, default 0.5 s) and is observed (+3 entries). ``Worm-v0``
       with ``action_mode="wave"`` changed the same way (its default moments mode did not);
       ``wave_time_constant=0`` gives the dynamics of ``WormWave-v0`` (observation aside).
+    * v0, unchanged at the defaults: ``reset_noise_scale`` is applied in body lengths, as
+      documented (it was absolute, which differs for ``length != 1``), and defaults to
+      ``min(1e-3, 0.1 / n)``, so that no valid body is refused.
     * v0: initial release.
     """
 

@@ -12,6 +12,7 @@ import math
 import numpy as np
 from gymnasium import spaces
 
+from crawl_env.envs.keywords import WORM_RANGES, check_ranges
 from crawl_env.physics.checks import check_action, check_int, check_positive, check_real
 from crawl_env.physics.friction import resolve_friction
 from crawl_env.physics.wave import travelling_wave
@@ -20,6 +21,7 @@ from crawl_env.physics.worm_features import observe
 
 ACTION_MODES = ("moments", "wave")
 MAX_SPEED = 100.0  # observed centroid speed is clipped to this, body lengths per second
+DEFAULT_RESET_NOISE = 1e-3  # body lengths, or a tenth of a segment if that is smaller
 
 
 class WormBatch:
@@ -29,6 +31,8 @@ class WormBatch:
     ``reward: (N,)``, ``centroid: (N, 2)``, ``positions: (N, n_nodes, 2)``,
     ``stats: (N, 3)`` (Newton iterations, substep halvings, failed).
     """
+
+    KEYWORD_RANGES = WORM_RANGES  # the range of every keyword (crawl_env.envs.keywords)
 
     def __init__(
         self,
@@ -46,10 +50,11 @@ class WormBatch:
         omega_max: float | None = None,
         k_max: float | None = None,
         wave_time_constant: float = 0.5,
-        reset_noise_scale: float = 1e-3,
+        reset_noise_scale: float | None = None,
         n_substeps: int = 4,
         newton_tol: float = 1e-10,
     ):
+        check_ranges(WORM_RANGES, locals())
         num = check_int("num_envs", num_worms, 1)
         mu_t, mu_n = resolve_friction(friction, mu_t, mu_n)
         self.params = WormParams(
@@ -67,20 +72,22 @@ class WormBatch:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
         self.action_mode = action_mode
         self.max_moment = check_positive("max_moment", max_moment)
-        self.omega_max = check_positive(
-            "omega_max", math.pi / self.params.dt if omega_max is None else omega_max
-        )
-        self.k_max = check_positive(
-            "k_max", math.pi * n_segments / length if k_max is None else k_max
-        )
+        nyquist_omega, nyquist_k = math.pi / self.params.dt, math.pi * n_segments / length
+        self.omega_max = nyquist_omega if omega_max is None else omega_max
+        self.k_max = nyquist_k if k_max is None else k_max
+        check_real("omega_max", self.omega_max, low=0.0, high=nyquist_omega, low_open=True)
+        check_real("k_max", self.k_max, low=0.0, high=nyquist_k, low_open=True)
         self.wave_time_constant = check_real("wave_time_constant", wave_time_constant, low=0.0)
         self._wave_alpha = (
             -math.expm1(-self.params.dt / self.wave_time_constant)
             if self.wave_time_constant > 0
             else 1.0
         )
+        segment = 1.0 / n_segments  # in body lengths
+        if reset_noise_scale is None:
+            reset_noise_scale = min(DEFAULT_RESET_NOISE, 0.1 * segment)
         self.reset_noise_scale = check_real(
-            "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * length / n_segments
+            "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * segment
         )
 
         n = self.params.n_segments
@@ -116,7 +123,7 @@ class WormBatch:
     def reset(self, index: int, rng: np.random.Generator) -> None:
         """Put worm ``index`` at the start state, drawing its reset noise from ``rng``."""
         x = straight_positions(self.params)
-        s = self.reset_noise_scale
+        s = self.reset_noise_scale * self.params.length
         if s > 0:
             x = x + rng.uniform(-s, s, size=x.shape)
         self.positions[index] = x

@@ -53,12 +53,17 @@ def check_positive(name: str, value) -> float:
 
 
 def check_action(action, shape: tuple[int, ...]) -> np.ndarray:
-    """Return ``action`` as float64 clipped to [-1, 1]; raise on a wrong shape or NaN/inf.
+    """Return ``action`` as float64 clipped to [-1, 1]; raise on a wrong type, a wrong shape
+    or NaN/inf.
 
-    Finite values outside [-1, 1] are clipped, not rejected: that is the documented
-    contract of every crawl_env action space.
+    Real numbers (integer or floating dtypes) are accepted; booleans, complex numbers,
+    strings and object arrays are not. Finite values outside [-1, 1] are clipped, not
+    rejected: that is the documented contract of every crawl_env action space.
     """
-    a = np.asarray(action, dtype=np.float64)
+    raw = np.asarray(action)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"action must be an array of real numbers, got dtype {raw.dtype}")
+    a = raw.astype(np.float64, copy=False)
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
     if not np.isfinite(a).all():

@@ -32,16 +32,18 @@ FRICTION_PRESETS: dict[str, tuple[float, float]] = {
 def resolve_friction(
     friction: str = "paper", mu_t: float | None = None, mu_n: float | None = None
 ) -> tuple[float, float]:
-    """Return ``(mu_t, mu_n)`` from a preset name, with explicit values overriding it.
+    """Return ``(mu_t, mu_n)`` from a preset name (any case), explicit values overriding it.
 
     >>> resolve_friction("paper")
     (0.1, 1.0)
+    >>> resolve_friction("Agar") == resolve_friction("agar")
+    True
     >>> resolve_friction("paper", mu_t=0.5)
     (0.5, 1.0)
     """
-    if friction not in FRICTION_PRESETS:
+    if not isinstance(friction, str) or friction.lower() not in FRICTION_PRESETS:
         raise ValueError(f"friction must be one of {sorted(FRICTION_PRESETS)}, got {friction!r}")
-    preset_t, preset_n = FRICTION_PRESETS[friction]
+    preset_t, preset_n = FRICTION_PRESETS[friction.lower()]
     mu_t = preset_t if mu_t is None else check_positive("mu_t", mu_t)
     mu_n = preset_n if mu_n is None else check_positive("mu_n", mu_n)
     return mu_t, mu_n
