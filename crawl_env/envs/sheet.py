@@ -141,4 +141,5 @@ class SheetEnv(SingleBodyEnv):
             batch.friction[0],
             self.params.max_contraction,
             self.params.length,
+            caption=self._caption(""),
         )

@@ -58,6 +58,14 @@ class SingleBodyEnv(gym.Env):
             self._track.append(self.centroid)
         return self._batch.obs[0].copy(), float(self._batch.reward[0]), False, False, self._info()
 
+    def _caption(self, time_unit: str) -> str | None:
+        """``t = ... travelled ... L`` since the reset, for ``render`` (None before it)."""
+        if not self._track:
+            return None
+        elapsed = (len(self._track) - 1) * self.params.dt
+        travelled = (self._track[-1][0] - self._track[0][0]) / self.params.length
+        return f"t = {elapsed:.2f}{time_unit}   travelled {travelled:+.3f} L"
+
     def _info(self) -> dict:
         return {
             key: value[0] if value.ndim == 1 else value[0].copy()

@@ -173,4 +173,9 @@ class WormEnv(SingleBodyEnv):
             return None
         from crawl_env.render.worm import draw_worm
 
-        return draw_worm(self.positions, np.asarray(self._track), self.params.length)
+        return draw_worm(
+            self.positions,
+            np.asarray(self._track).reshape(-1, 2),
+            self.params.length,
+            caption=self._caption(" s"),
+        )

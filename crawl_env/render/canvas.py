@@ -9,6 +9,7 @@ Color = tuple[int, int, int]
 
 BACKGROUND: Color = (250, 248, 240)
 INK: Color = (40, 40, 40)
+GRID: Color = (222, 218, 205)  # ground grid, a shade darker than the background
 
 
 class Canvas:
@@ -24,6 +25,7 @@ class Canvas:
         self.scale = self.width / float(span)  # pixels per body length
         self.image = Image.new("RGB", (self.width, self.height), BACKGROUND)
         self.draw = ImageDraw.Draw(self.image)
+        self.texts: list[tuple[str, tuple[float, float, float, float]]] = []  # text, box
 
     def to_px(self, points: np.ndarray) -> list[tuple[float, float]]:
         """World points ``(m, 2)`` to pixel tuples, y pointing up on the screen."""
@@ -50,10 +52,36 @@ class Canvas:
         self.draw.line([(x0, y0), (x1, y0)], fill=INK, width=3)
         for x in (x0, x1):
             self.draw.line([(x, y0 - 5), (x, y0 + 5)], fill=INK, width=2)
-        self.draw.text((x0, y0 - 18), label, fill=INK)
+        self.text((x0, y0 - 18), label)
 
     def text(self, xy_px: tuple[float, float], text: str, color: Color = INK) -> None:
+        """Draw ``text`` with its top-left corner at ``xy_px``; its box is kept in ``texts``."""
         self.draw.text(xy_px, text, fill=color)
+        self.texts.append((text, self.draw.textbbox(xy_px, text)))
+
+    def ground_grid(self, spacing: float, color: Color = GRID) -> None:
+        """Lines every ``spacing`` world units, fixed to the ground: as the view follows a
+        body, the grid slides under it, so its motion is visible."""
+        half = 0.5 * np.array([self.width, self.height]) / self.scale
+        low, high = self.center - half, self.center + half
+        for x in np.arange(np.ceil(low[0] / spacing), high[0] / spacing + 1) * spacing:
+            self.polyline(np.array([[x, low[1]], [x, high[1]]]), color, width=1)
+        for y in np.arange(np.ceil(low[1] / spacing), high[1] / spacing + 1) * spacing:
+            self.polyline(np.array([[low[0], y], [high[0], y]]), color, width=1)
+
+    def caption(self, text: str) -> None:
+        """One line of text in the top-left corner."""
+        self.text((8.0, 6.0), text)
+
+    def legend(self, entries: list[tuple[Color, str]]) -> None:
+        """Colour swatches with labels, one per line, in the top-right corner."""
+        size, gap = 10.0, 4.0
+        widths = [self.draw.textlength(label) for _, label in entries]
+        x0 = self.width - 8.0 - size - gap - max(widths)
+        for i, (color, label) in enumerate(entries):
+            y0 = 6.0 + i * (size + 6.0)
+            self.draw.rectangle((x0, y0, x0 + size, y0 + size), fill=color, outline=INK)
+            self.text((x0 + size + gap, y0 - 1.0), label)
 
     def array(self) -> np.ndarray:
         """The image as ``(height, width, 3) uint8``."""

@@ -1,4 +1,4 @@
-"""Draw a worm state: body, head, centroid track and a scale bar."""
+"""Draw a worm state: body, head, centroid track, ground grid, scale bar and caption."""
 
 from __future__ import annotations
 
@@ -12,18 +12,34 @@ TRACK = (120, 170, 90)
 
 
 def draw_worm(
-    x: np.ndarray, track: np.ndarray, length: float, width: int = 480, height: int = 320
+    x: np.ndarray,
+    track: np.ndarray,
+    length: float,
+    width: int = 480,
+    height: int = 320,
+    caption: str | None = None,
 ) -> np.ndarray:
     """Render nodes ``x: (n_nodes, 2)`` and centroid ``track: (m, 2)`` as ``(H, W, 3) uint8``.
 
-    The view follows the centroid and spans two body lengths across.
+    The view follows the centroid and spans two body lengths across; a ground grid every
+    quarter body length stays fixed to the substrate, so the motion shows. ``caption``
+    (e.g. the elapsed time and the distance travelled) goes in the top-left corner.
     """
+    return worm_canvas(x, track, length, width, height, caption).array()
+
+
+def worm_canvas(x, track, length, width=480, height=320, caption=None) -> Canvas:
+    """The ``Canvas`` that ``draw_worm`` returns as an array (its texts can be inspected)."""
     canvas = Canvas(width, height, center=x.mean(axis=0), span=2.0 * length)
+    canvas.ground_grid(0.25 * length)
     canvas.polyline(track, TRACK, width=2)
     canvas.polyline(x, BODY, width=max(2.0, 0.04 * length * canvas.scale))
     for node in x[1:]:
         canvas.circle(node, 2.5, BODY)
     canvas.circle(x[0], 5.0, HEAD)
-    canvas.circle(track[-1], 3.0, TRACK)
+    if len(track):
+        canvas.circle(track[-1], 3.0, TRACK)
     canvas.scale_bar(0.25 * length, f"{0.25 * length:g} L")
-    return canvas.array()
+    if caption:
+        canvas.caption(caption)
+    return canvas

@@ -1,0 +1,61 @@
+"""Rendering: a ground grid fixed to the substrate, a caption with time and distance, and
+sheet labels that never overlap."""
+
+from __future__ import annotations
+
+import itertools
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from crawl_env.render.sheet import LEGEND, sheet_canvas
+from crawl_env.render.worm import draw_worm, worm_canvas
+
+
+def straight(shift: float) -> np.ndarray:
+    x = np.zeros((21, 2))
+    x[:, 0] = 0.5 - np.linspace(0.0, 1.0, 21) + shift
+    return x
+
+
+def test_the_ground_grid_is_fixed_to_the_substrate_so_the_view_shows_motion():
+    # the view follows the body: moved by a whole grid cell the picture repeats, moved by
+    # half a cell the grid slides under the body
+    track = np.zeros((1, 2))
+    still = draw_worm(straight(0.0), track, 1.0)
+    assert np.array_equal(still, draw_worm(straight(0.25), track + [0.25, 0.0], 1.0))
+    assert not np.array_equal(still, draw_worm(straight(0.125), track + [0.125, 0.0], 1.0))
+
+
+def test_a_rendered_episode_is_captioned_with_elapsed_time_and_distance_travelled():
+    env = gym.make("crawl_env/Worm-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(4):
+        env.step(env.action_space.sample())
+    unwrapped = env.unwrapped
+    caption = unwrapped._caption(" s")
+    travelled = (unwrapped.centroid[0] - unwrapped._track[0][0]) / unwrapped.params.length
+    assert caption == f"t = 0.20 s   travelled {travelled:+.3f} L"
+    canvas = worm_canvas(unwrapped.positions, np.asarray(unwrapped._track), 1.0, caption=caption)
+    assert caption in [text for text, _ in canvas.texts]
+
+
+def overlap(a, b) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+@pytest.mark.parametrize("lifted", list(itertools.product([0.0, 1.0], repeat=6))[::7])
+def test_sheet_labels_never_overlap_and_the_legend_names_every_colour(lifted):
+    env = gym.make("crawl_env/Sheet-v0", render_mode="rgb_array").unwrapped
+    env.reset(seed=0)
+    mesh = env.sheet.mesh
+    canvas = sheet_canvas(
+        env.positions, mesh.triangles, mesh.element_band, np.full(6, 0.05), np.array(lifted),
+        0.1, 1.0, caption="t = 0.00   travelled +0.000 L",
+    )  # fmt: skip
+    boxes = [box for _, box in canvas.texts]
+    assert all(not overlap(a, b) for a, b in itertools.combinations(boxes, 2))
+    texts = [text for text, _ in canvas.texts]
+    assert all(label in texts for _, label in LEGEND)
+    assert "lifted" not in texts  # no per-band labels
