@@ -24,6 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 from agents.gaits import rollout_inchworm, rollout_wave
+from agents.runfiles import write_json
 from crawl_env import body_of
 
 INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
@@ -149,13 +150,44 @@ def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> floa
 
 
 def describe(gait: dict) -> str:
-    """One line naming the gait, for ``crawl eval``."""
+    """The gait's family and parameters, e.g. ``wave omega=31.42 rad/s, k=9.16 rad/L``."""
     if gait.get("kind") == "sheet-inchworm":
         return (
             f"inchworm: contract {gait['contract_steps']}, relax {gait['relax_steps']} "
             f"steps, rear {gait['rear_bands']} bands lifted"
         )
-    return f"best wave: omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
+    return f"wave omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
+
+
+GAIT_PARAMETERS = ("kind", "omega", "k", "contract_steps", "relax_steps", "rear_bands")
+
+
+def units(env_id: str) -> tuple[str, str]:
+    """``(speed unit, time unit)``: ``L/s`` and ``s`` for the worm; for the sheet, whose time
+    unit is its viscous time ``mu L^2 / E``, ``L per unit time`` and ``time units``."""
+    return ("L/s", "s") if body_of(env_id) == "worm" else ("L per unit time", "time units")
+
+
+def best_gait_over(run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float) -> dict:
+    """The best open-loop gait of the env (``baseline.json`` of the run dir, computed if
+    missing) and its speed over ``seconds``, the evaluation's duration: the one record of
+    "the best gait" in ``metrics.json``, ``eval.json`` and the printouts, as
+    ``best_gait`` (its parameters), ``best_gait_speed`` and ``best_gait_seconds``."""
+    gait = load_or_compute_best(run_dir, env_id, env_kwargs)
+    return {
+        "best_gait": {key: gait[key] for key in GAIT_PARAMETERS if key in gait},
+        "best_gait_speed": speed_for(env_id, gait, seconds, env_kwargs),
+        "best_gait_seconds": seconds,
+    }
+
+
+def describe_best(summary: dict, env_id: str) -> str:
+    """``best gait   0.9776 L/s over 50 s (wave omega=..., k=...)`` from ``best_gait_over``."""
+    speed_unit, time_unit = units(env_id)
+    return (
+        f"best gait   {summary['best_gait_speed']:.4f} {speed_unit} over "
+        f"{summary['best_gait_seconds']:g} {time_unit} ({describe(summary['best_gait'])})"
+    )
 
 
 def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) -> dict:
@@ -165,7 +197,7 @@ def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) ->
         return json.loads(path.read_text())
     gait = best_for(env_id, env_kwargs)
     if path is not None:
-        path.write_text(json.dumps(gait, indent=2))
+        write_json(path, gait)
     return gait
 
 

@@ -8,16 +8,21 @@
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
+A mistake (bad config, unknown env id or keyword, missing or corrupted file, missing extra)
+is one line on stderr and exit status 2; --debug shows the traceback instead. Ctrl-C ends
+with status 130 and no traceback (crawl train prints its resume command last).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import json
 import sys
 from pathlib import Path
+
+from agents.errors import UserError, require_extra, user_errors
+from agents.runfiles import wrote
 
 PAPER_EXAMPLES = {
     "example1": "agents.paper.example1",  # the contractile sheet (Example 1)
@@ -25,8 +30,30 @@ PAPER_EXAMPLES = {
 }
 
 
+def json_mapping(text: str) -> dict:
+    """An ``--env-kwargs`` value: a JSON object."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise argparse.ArgumentTypeError(f"not JSON ({error}): {text!r}") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"not a JSON object: {text!r}")
+    return value
+
+
+def common_options() -> argparse.ArgumentParser:
+    """Options every command takes."""
+    parent = argparse.ArgumentParser(add_help=False)
+    parent.add_argument(
+        "--debug", action="store_true", help="show the traceback of an error instead of one line"
+    )
+    return parent
+
+
 def add_train_parser(subparsers) -> None:
-    parser = subparsers.add_parser("train", help="train PPO from a YAML experiment config")
+    parser = subparsers.add_parser(
+        "train", help="train PPO from a YAML experiment config", parents=[common_options()]
+    )
     parser.add_argument(
         "config", nargs="?", help="YAML experiment file (see configs/); not needed with --resume"
     )
@@ -44,13 +71,30 @@ def add_train_parser(subparsers) -> None:
         metavar="RUN_DIR",
         help="continue RUN_DIR from its last checkpoint, keeping its timestep count and config",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        help="numba and torch threads (and OMP/MKL/NUMBA_NUM_THREADS of subprocesses); "
+        "default: the config's threads, 0 = all cores",
+    )
+    parser.add_argument(
+        "--no-progress", action="store_true", help="no progress bar and no progress lines"
+    )
+    parser.add_argument(
+        "--progress-every",
+        type=float,
+        default=30.0,
+        metavar="SECONDS",
+        help="when stdout is not a terminal, print a progress line this often (default: 30)",
+    )
     parser.set_defaults(command=run_train)
 
 
 def add_eval_parser(subparsers) -> None:
     parser = subparsers.add_parser(
-        "eval", help="evaluate a trained run against the best open-loop gait"
+        "eval",
+        help="evaluate a trained run against the best open-loop gait",
+        parents=[common_options()],
     )
     parser.add_argument("run", metavar="RUN_DIR|MODEL", help="a run dir or its model.zip")
     parser.add_argument(
@@ -69,9 +113,12 @@ def add_eval_parser(subparsers) -> None:
 
 def add_baseline_parser(subparsers) -> None:
     parser = subparsers.add_parser("baseline", help="open-loop baselines")
+    common = common_options()
     kinds = parser.add_subparsers(dest="kind", required=True, metavar="KIND")
     wave = kinds.add_parser(
-        "worm-wave", help="grid over (omega, k) of M = A sin(omega t - k s), A = max_moment"
+        "worm-wave",
+        help="grid over (omega, k) of M = A sin(omega t - k s), A = max_moment",
+        parents=[common],
     )
     wave.add_argument(
         "--omegas",
@@ -88,7 +135,7 @@ def add_baseline_parser(subparsers) -> None:
     wave.add_argument("--seconds", type=float, default=6.0, help="rollout duration, s (default: 6)")
     wave.add_argument(
         "--env-kwargs",
-        type=json.loads,
+        type=json_mapping,
         default={},
         help='Worm-v0 kwargs as JSON, e.g. \'{"friction": "agar"}\'',
     )
@@ -97,13 +144,14 @@ def add_baseline_parser(subparsers) -> None:
     inchworm = kinds.add_parser(
         "sheet-inchworm",
         help="the sheet's inchworm with its timing (steps per half cycle) and split searched",
+        parents=[common],
     )
     inchworm.add_argument(
         "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
     )
     inchworm.add_argument(
         "--env-kwargs",
-        type=json.loads,
+        type=json_mapping,
         default={},
         help="Sheet-v0 kwargs as JSON, e.g. '{\"n_bands\": 8}'",
     )
@@ -114,18 +162,23 @@ def add_baseline_parser(subparsers) -> None:
 
 
 def run_inchworm_baseline(args) -> None:
+    require_extra("crawl baseline", "matplotlib")
     from agents import baseline
 
+    with user_errors("--env-kwargs"):
+        baseline.sheet_steps(args.seconds, args.env_kwargs)  # builds the env once: validates
     best = baseline.run_sheet_inchworm(args.seconds, Path(args.out), args.env_kwargs)
     print(
         f"best {baseline.describe(best)}: {best['speed']:.4f} L per unit time "
-        f"(displacement {best['displacement']:.3f} L in {args.seconds:g}); wrote "
-        f"{args.out}/sheet_inchworm_grid.csv and sheet_inchworm_best.json"
+        f"(displacement {best['displacement']:.3f} L in {args.seconds:g} time units)"
     )
+    wrote([Path(args.out) / "sheet_inchworm_grid.csv", Path(args.out) / "sheet_inchworm_best.json"])
 
 
 def add_paper_parser(subparsers) -> None:
-    parser = subparsers.add_parser("paper", help="reproduce the paper's figures")
+    parser = subparsers.add_parser(
+        "paper", help="reproduce the paper's figures", parents=[common_options()]
+    )
     parser.add_argument("example", choices=sorted(PAPER_EXAMPLES), help="which figure")
     parser.add_argument("rest", nargs=argparse.REMAINDER, help="arguments for the example")
     parser.set_defaults(command=run_paper)
@@ -133,7 +186,9 @@ def add_paper_parser(subparsers) -> None:
 
 def add_sweep_parser(subparsers) -> None:
     parser = subparsers.add_parser(
-        "sweep", help="run a grid/random sweep of train or baseline trials on Ray Tune"
+        "sweep",
+        help="run a grid, random or Optuna sweep of train or baseline trials on Ray Tune",
+        parents=[common_options()],
     )
     parser.add_argument("sweep", metavar="SWEEP", help="sweep YAML file (see configs/sweeps/)")
     parser.add_argument(
@@ -155,53 +210,56 @@ def add_sweep_parser(subparsers) -> None:
 
 
 def run_train(args) -> dict:
+    require_extra("crawl train", "stable_baselines3", "torch", "yaml", "matplotlib", "tqdm")
     from agents import train
 
     return train.main(args)
 
 
 def run_eval(args) -> dict:
+    require_extra("crawl eval", "stable_baselines3", "torch", "yaml", "matplotlib")
     from agents import evaluate
 
     return evaluate.main(args)
 
 
 def run_baseline(args) -> None:
+    require_extra("crawl baseline", "matplotlib")
     from agents import baseline
 
-    default_omegas, default_ks = baseline.default_grid(args.env_kwargs)
+    with user_errors("--env-kwargs"):
+        default_omegas, default_ks = baseline.default_grid(args.env_kwargs)  # builds the env
+    out = Path(args.out)
     best = baseline.run_worm_wave(
-        args.omegas or default_omegas,
-        args.ks or default_ks,
-        args.seconds,
-        Path(args.out),
-        args.env_kwargs,
+        args.omegas or default_omegas, args.ks or default_ks, args.seconds, out, args.env_kwargs
     )
     print(
-        f"best wave: {best['speed']:.4f} L/s at omega={best['omega']:.3f} rad/s, "
-        f"k={best['k']:.3f} rad/L (displacement {best['displacement']:.3f} L in "
-        f"{args.seconds:g} s); wrote {args.out}/worm_wave_grid.csv, .png, worm_wave_best.json"
+        f"best wave of the grid: {best['speed']:.4f} L/s over {args.seconds:g} s at "
+        f"omega={best['omega']:.3f} rad/s, k={best['k']:.3f} rad/L (displacement "
+        f"{best['displacement']:.3f} L)"
     )
     refined = best["refined"]
     print(
-        f"refined:   {refined['speed']:.4f} L/s at omega={refined['omega']:.3f} rad/s, "
-        f"k={refined['k']:.3f} rad/L"
+        f"refined:   {refined['speed']:.4f} L/s over {args.seconds:g} s at "
+        f"omega={refined['omega']:.3f} rad/s, k={refined['k']:.3f} rad/L"
     )
     if best["on_edge"]:
         print("warning: the best gait lies on the edge of the grid; widen it", file=sys.stderr)
+    wrote(
+        [out / name for name in ("worm_wave_grid.csv", "worm_wave_grid.png", "worm_wave_best.json")]
+    )
 
 
 def run_sweep(args) -> None:
+    require_extra("crawl sweep", "ray", "stable_baselines3", "torch", "yaml", "matplotlib")
     from agents import sweep
 
     sweep.main(args)
 
 
 def run_paper(args) -> None:
-    module_name = PAPER_EXAMPLES[args.example]
-    if importlib.util.find_spec(module_name) is None:
-        raise SystemExit(f"crawl paper {args.example}: {module_name} is not written yet")
-    importlib.import_module(module_name).main(args.rest)
+    require_extra(f"crawl paper {args.example}", "matplotlib")
+    importlib.import_module(PAPER_EXAMPLES[args.example]).main(args.rest)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -218,8 +276,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Run a command; a ``UserError`` is one line on stderr and exit status 2 (with
+    ``--debug`` the traceback instead), Ctrl-C exit status 130 without a traceback."""
     args = build_parser().parse_args(argv)
-    args.command(args)
+    try:
+        args.command(args)
+    except UserError as error:
+        if args.debug:
+            raise
+        print(f"crawl {args.command_name}: {error}", file=sys.stderr)
+        raise SystemExit(2) from None
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        raise SystemExit(130) from None
 
 
 if __name__ == "__main__":

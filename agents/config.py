@@ -78,11 +78,20 @@ class ExperimentConfig:
     eval_freq: int = 20_000
     """Evaluate every this many total timesteps (0 disables periodic evaluation)."""
     checkpoint_freq: int = 50_000
-    """Save model + VecNormalize stats every this many total timesteps (0 disables)."""
+    """Save the checkpoint set (model, VecNormalize stats, progress) every this many total
+    timesteps (0 disables)."""
+    checkpoint_seconds: float = 60.0
+    """Also save it every this many seconds of wall-clock (0 disables), so that a killed run
+    loses at most this much work."""
     eval_episodes: int = 2
     """Deterministic episodes per evaluation."""
     seed: int = 0
     """Seed for PPO, the envs and evaluation."""
+    threads: int = 0
+    """Threads for numba (the batched physics) and torch, also exported as OMP_NUM_THREADS,
+    MKL_NUM_THREADS and NUMBA_NUM_THREADS to the subprocesses a run starts. 0: every core
+    this process may use (fewer if NUMBA_NUM_THREADS is set); ``crawl sweep`` gives each
+    trial ``max(1, cores // concurrent trials)``."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyperparameters."""
 
@@ -102,9 +111,21 @@ class ExperimentConfig:
         for name in ("n_envs", "total_timesteps", "eval_episodes"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        for name in ("eval_freq", "checkpoint_freq"):
+        for name in ("eval_freq", "checkpoint_freq", "checkpoint_seconds", "threads"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+
+
+def make_env(env_id: str, env_kwargs: dict, **options) -> gym.Env:
+    """``gym.make(env_id, **env_kwargs, **options)``: the one place single envs are built
+    (training's Dummy/SubprocVecEnv, evaluation, validation)."""
+    return gym.make(env_id, **env_kwargs, **options)
+
+
+def check_env_kwargs(cfg: ExperimentConfig) -> None:
+    """Build the config's env once, so that a bad ``env_kwargs`` fails before any run dir
+    exists (``ValueError``/``TypeError`` naming the keyword)."""
+    make_env(cfg.env_id, cfg.env_kwargs).close()
 
 
 def _coerce(key: str, value, annotation):

@@ -14,8 +14,9 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from agents import baseline
-from agents.config import ExperimentConfig, load_config
+from agents import baseline, runfiles
+from agents.config import ExperimentConfig, load_config, make_env
+from agents.errors import UserError, user_errors
 from crawl_env import body_of
 
 SNAPSHOT_EVERY = 100  # steps between body snapshots in the track plot
@@ -26,6 +27,8 @@ ACTION_WINDOW = 100  # the action plot shows the episode's last 100 control step
 def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: int) -> dict:
     """One deterministic episode; returns actions ``(steps, n_act)``, displacement, speed.
 
+    An episode ends when the env truncates it: at its time limit, or at a step whose worm
+    solver failed (``info["solver_failed"]``, counted as ``solver_failures``).
     ``obs_normalizer`` (frozen VecNormalize stats, or None) maps raw observations to the
     policy's input. ``snapshots`` are node positions ``(m, n_nodes, 2)`` every
     ``SNAPSHOT_EVERY`` steps; ``frames`` are rgb arrays when ``env`` renders; ``wave`` is
@@ -36,12 +39,13 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
     start_x = unwrapped.centroid[0]
     actions, track, snapshots, frames = [], [unwrapped.centroid], [unwrapped.positions], []
     waves = []  # wave mode: the wave in force after each step
-    done = False
+    done, failures = False, 0
     while not done:
         policy_obs = obs_normalizer.normalize_obs(obs) if obs_normalizer is not None else obs
         action, _ = model.predict(policy_obs, deterministic=True)
         actions.append(action)
-        obs, _, terminated, truncated, _ = env.step(action)
+        obs, _, terminated, truncated, info = env.step(action)
+        failures += bool(info.get("solver_failed", False))  # such a step truncates
         done = terminated or truncated
         track.append(unwrapped.centroid)
         wave = getattr(unwrapped, "wave_parameters", None)
@@ -58,6 +62,7 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
         "snapshots": np.asarray(snapshots),
         "frames": frames,
         "wave": np.asarray(waves) if waves else None,
+        "solver_failures": failures,
     }
 
 
@@ -73,7 +78,7 @@ def episode_stats(unwrapped, start_x: float, steps: int) -> dict:
 
 def replay(actions: np.ndarray, cfg: ExperimentConfig, seed: int, env_kwargs: dict) -> dict:
     """Apply a recorded action sequence open loop in a fresh env built with ``env_kwargs``."""
-    env = gym.make(cfg.env_id, **env_kwargs)
+    env = make_env(cfg.env_id, env_kwargs)
     env.reset(seed=seed)
     start_x = env.unwrapped.centroid[0]
     for action in actions:
@@ -84,7 +89,7 @@ def replay(actions: np.ndarray, cfg: ExperimentConfig, seed: int, env_kwargs: di
 def refined_kwargs(cfg: ExperimentConfig) -> dict:
     """The config's env kwargs with 4x the implicit substeps and, for the worm (solved by
     Newton), a 100x tighter Newton tolerance."""
-    env = gym.make(cfg.env_id, **cfg.env_kwargs).unwrapped
+    env = make_env(cfg.env_id, cfg.env_kwargs).unwrapped
     refined = {**cfg.env_kwargs, "n_substeps": 4 * env.n_substeps}
     if body_of(cfg.env_id) == "worm":
         refined["newton_tol"] = env.params.newton_tol / 100.0
@@ -96,7 +101,7 @@ def evaluate_policy(
 ) -> dict:
     """Run ``episodes`` deterministic episodes (seeds ``seed, seed+1, ...``); returns the
     summary, the episodes and the unwrapped env they ran in."""
-    env = gym.make(cfg.env_id, render_mode="rgb_array" if render else None, **cfg.env_kwargs)
+    env = make_env(cfg.env_id, cfg.env_kwargs, render_mode="rgb_array" if render else None)
     results = [run_episode(model, obs_normalizer, env, seed + i) for i in range(episodes)]
     displacement = np.array([r["displacement"] for r in results])
     speed = np.array([r["speed"] for r in results])
@@ -107,26 +112,34 @@ def evaluate_policy(
         "std_speed": float(speed.std()),
         "episode_steps": results[0]["steps"],
         "episode_seconds": results[0]["steps"] * env.unwrapped.params.dt,
+        "solver_failures": sum(r["solver_failures"] for r in results),
     }
     return {"summary": summary, "episodes": results, "env": env.unwrapped}
 
 
 def load_run(path: Path) -> tuple[PPO, VecNormalize | None, ExperimentConfig, Path]:
-    """Load ``model.zip``, ``vecnormalize.pkl`` (if any) and ``config.yaml`` of a run."""
-    run_dir = path if path.is_dir() else path.parent
-    model_path = path / "model.zip" if path.is_dir() else path
-    config_path = run_dir / "config.yaml"
-    if not model_path.exists():
-        raise FileNotFoundError(f"no model at {model_path}; pass a run dir or a model .zip")
-    if not config_path.exists():
-        raise FileNotFoundError(f"no config.yaml next to the model in {run_dir}")
-    cfg = load_config(config_path)
-    model = PPO.load(model_path, device="cpu")
-    stats_path = run_dir / "vecnormalize.pkl"
+    """Load a policy, its ``vecnormalize.pkl`` (the one next to it, if any) and the run's
+    ``config.yaml``. ``path`` is a run dir (its ``model.zip``) or a model file in a run dir
+    or in one of its checkpoint sets. The policy must be for the run's env id and spaces."""
+    model_path = path / runfiles.MODEL if path.is_dir() else path
+    run_dir = next((d for d in model_path.parents if (d / "config.yaml").is_file()), None)
+    if not model_path.is_file():
+        raise UserError(f"no model at {model_path}; pass a run dir or a model .zip")
+    if run_dir is None:
+        raise UserError(f"no config.yaml next to {model_path} or above it: not in a run dir")
+    with user_errors(str(run_dir / "config.yaml")):
+        cfg = load_config(run_dir / "config.yaml")
+    env = make_env(cfg.env_id, cfg.env_kwargs)
+    what_to_do = (
+        f"evaluate another copy ({run_dir}/model.zip, or the model.zip of its checkpoint/ or "
+        f"checkpoint.prev/), or resume the run: crawl train --resume {run_dir}"
+    )
+    model = runfiles.load_model(model_path, cfg.env_id, env, f"run {run_dir}", what_to_do)
+    stats_path = model_path.parent / runfiles.STATS
     obs_normalizer = None
     if stats_path.exists():
-        venv = DummyVecEnv([lambda: gym.make(cfg.env_id, **cfg.env_kwargs)])
-        obs_normalizer = VecNormalize.load(str(stats_path), venv)
+        venv = DummyVecEnv([lambda: env])
+        obs_normalizer = runfiles.load_normalizer(stats_path, venv, what_to_do)
         obs_normalizer.training = False
     return model, obs_normalizer, cfg, run_dir
 
@@ -245,58 +258,67 @@ def main(args) -> dict:
     result = evaluate_policy(
         model, obs_normalizer, cfg, args.episodes, cfg.seed + 10_000, render=args.video
     )
-    summary = result["summary"]
-    gait = baseline.load_or_compute_best(run_dir, cfg.env_id, cfg.env_kwargs)
-    summary["baseline_gait"] = gait
-    summary["baseline_speed"] = baseline.speed_for(
-        cfg.env_id, gait, summary["episode_seconds"], cfg.env_kwargs
+    summary = {"env_id": cfg.env_id, "episodes": args.episodes, **result["summary"]}
+    summary.update(
+        baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"])
     )
-    summary["speed_ratio"] = summary["mean_speed"] / summary["baseline_speed"]
+    summary["speed_ratio"] = summary["mean_speed"] / summary["best_gait_speed"]
     first = result["episodes"][0]
     if args.verify:
-        fine_kwargs = refined_kwargs(cfg)
-        fine = replay(first["actions"], cfg, cfg.seed + 10_000, fine_kwargs)
-        change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
-        fine_baseline = baseline.speed_for(
-            cfg.env_id, gait, summary["episode_seconds"], fine_kwargs
-        )
-        summary["verify_relative_change"] = change
-        summary["verify_baseline_relative_change"] = (
-            abs(fine_baseline - summary["baseline_speed"]) / summary["baseline_speed"]
-        )
-    plot_path = run_dir / "eval_track.png"
-    plot_track(first, plot_path, f"{cfg.env_id}: {first['speed']:.3f} L/s")
+        summary.update(verify(first, cfg, summary))
+    unit = baseline.units(cfg.env_id)[0]
+    written = [run_dir / "eval_track.png", run_dir / "eval_actions.png"]
+    plot_track(first, written[0], f"{cfg.env_id}: {first['speed']:.3f} {unit}")
     unwrapped = result["env"]
-    plot_actions(first, run_dir / "eval_actions.png", unwrapped, gait, body_of(cfg.env_id))
+    plot_actions(first, written[1], unwrapped, summary["best_gait"], body_of(cfg.env_id))
     if args.video:
-        write_gif(first["frames"], run_dir / "eval.gif", unwrapped.metadata["render_fps"])
-    (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
+        written.append(run_dir / "eval.gif")
+        write_gif(first["frames"], written[-1], unwrapped.metadata["render_fps"])
+    written.append(run_dir / "eval.json")
+    runfiles.write_json(written[-1], summary)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print_summary(cfg, summary, args.episodes, plot_path)
+        print_summary(summary)
+        runfiles.wrote(written)
     return summary
 
 
-def print_summary(cfg: ExperimentConfig, summary: dict, episodes: int, plot_path: Path) -> None:
+def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
+    """Replay the first episode's actions with 4x the substeps (and Newton tolerance / 100):
+    the relative change of its displacement, and of the best gait's speed."""
+    fine_kwargs = refined_kwargs(cfg)
+    fine = replay(first["actions"], cfg, cfg.seed + 10_000, fine_kwargs)
+    change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
+    fine_best = baseline.speed_for(
+        cfg.env_id, summary["best_gait"], summary["episode_seconds"], fine_kwargs
+    )
+    best = summary["best_gait_speed"]
+    return {
+        "verify_relative_change": change,
+        "verify_best_gait_relative_change": abs(fine_best - best) / best,
+    }
+
+
+def print_summary(summary: dict) -> None:
     """Human-readable lines: policy vs the best open-loop gait over the same duration."""
-    print(f"{cfg.env_id}  {episodes} episodes x {summary['episode_seconds']:g} s")
+    env_id = summary["env_id"]
+    speed_unit, time_unit = baseline.units(env_id)
+    seconds = f"{summary['episode_seconds']:g} {time_unit}"
+    print(f"{env_id}  {summary['episodes']} episodes x {seconds}")
     print(
         f"  policy      displacement {summary['mean_displacement']:.3f} "
         f"+- {summary['std_displacement']:.3f} L   speed {summary['mean_speed']:.4f} "
-        f"+- {summary['std_speed']:.4f} L/s"
+        f"+- {summary['std_speed']:.4f} {speed_unit}"
     )
-    print(
-        f"  baseline    speed {summary['baseline_speed']:.4f} L/s "
-        f"({baseline.describe(summary['baseline_gait'])})"
-    )
+    print(f"  {baseline.describe_best(summary, env_id)}")
     print(f"  ratio       {summary['speed_ratio']:.3f}")
+    print(f"  solver      {summary['solver_failures']} failed steps (each ends its episode)")
     if "verify_relative_change" in summary:
         change = summary["verify_relative_change"]
         verdict = "ok" if change < 0.05 else "TOO LARGE (target < 5%)"
         print(
             f"  verify      4x substeps (newton_tol/100): displacement changes by "
-            f"{100 * change:.3f}% ({verdict}); the baseline's by "
-            f"{100 * summary['verify_baseline_relative_change']:.3f}%"
+            f"{100 * change:.3f}% ({verdict}); the best gait's speed by "
+            f"{100 * summary['verify_best_gait_relative_change']:.3f}%"
         )
-    print(f"  plots       {plot_path}, {plot_path.with_name('eval_actions.png').name}")

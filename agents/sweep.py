@@ -1,174 +1,45 @@
-"""Sweeps on Ray Tune: many ``crawl train`` runs (or open-loop waves) over a grid of settings.
+"""Sweeps on Ray Tune: many ``crawl train`` runs (or open-loop waves) over a grid of settings,
+or an Optuna search, optionally with ASHA stopping the trials that trail.
 
-A sweep file (``configs/sweeps/*.yaml``, values only, loaded strictly into ``SweepConfig``)
-names the trial kind and the axes. Axis keys are dotted paths into the trial's config:
-``env_kwargs.mu_t``, ``ppo.learning_rate``, ``total_timesteps`` for ``kind: train`` (an
-``agents.config.ExperimentConfig`` read from ``base``); ``omega``, ``k``, ``env_kwargs.*`` for
-``kind: baseline`` (a ``WaveTrial``). Each trial gets its own directory under the sweep
-directory ``OUT``, which holds:
+The sweep file is a ``SweepConfig`` (``agents.sweep_config``). Each trial gets its own
+directory under the sweep directory ``OUT``, which holds:
 
 =====================  =====================================================================
 sweep.yaml             the resolved sweep (an existing OUT resumes only the same sweep)
 <trial>/run/           train trials: the ``crawl train`` run dir (config, model, metrics)
-results.csv            one row per trial: status, axis values, K = mu_n/mu_t, metrics, error
+results.csv            one row per trial: status, axis values, K = mu_n/mu_t, metrics, the
+                       Ray node it ran on, error
 speed_vs_K.png         speed against K: per K the best setting, a band over seeds
 best.json              the best finished trial (its run dir for train sweeps)
 =====================  =====================================================================
 
 Failed trials are rows with their error; they do not stop the sweep. Running the same command
 again on an interrupted sweep resumes it (``Tuner.restore``): finished trials are kept,
-unfinished train trials continue from their PPO checkpoint.
+unfinished train trials continue from their PPO checkpoint. Each train trial runs with
+``max(1, cluster CPUs // concurrent trials)`` threads (unless the sweep fixes ``threads``).
 """
 
 from __future__ import annotations
 
-import copy
 import csv
 import dataclasses
 import json
+import math
 import os
 from collections import defaultdict
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import yaml
 
-from agents.config import build_dataclass, config_from_dict, load_config
+from agents.errors import UserError, user_errors
+from agents.runfiles import write_json, wrote
+from agents.sweep_config import METRICS, SweepConfig, base_data, load_sweep, trial_config
 from crawl_env import body_of
 
-KINDS = ("train", "baseline")
-STATUSES = ("ok", "error", "unfinished")  # of a trial in results.csv
-SAMPLERS = ("uniform", "loguniform", "randint", "choice")
-METRICS = {  # reported per kind; the first is the one the sweep maximises
-    "train": (
-        "mean_speed",
-        "std_speed",
-        "mean_displacement",
-        "baseline_speed",
-        "speed_ratio",
-        "timesteps",
-        "wall_clock_seconds",
-    ),
-    "baseline": ("speed", "displacement"),
-}
-
-
-@dataclass
-class WaveTrial:
-    """One open-loop rollout of ``M_i = A sin(omega t - k s_i)``, ``A = max_moment``."""
-
-    omega: float = 31.4159
-    """Angular frequency, rad/s."""
-    k: float = 9.163
-    """Wave number, rad/L (``k > 0`` travels head to tail)."""
-    seconds: float = 6.0
-    """Rollout duration, s."""
-    seed: int = 0
-    """Reset seed."""
-    env_kwargs: dict = field(default_factory=dict)
-    """Worm-v0 keyword arguments (friction, mu_t, mu_n, bend_stiffness, ...)."""
-
-
-@dataclass
-class SweepConfig:
-    """A sweep: the trial kind, the settings every trial shares, and the axes."""
-
-    kind: str = "train"
-    """``train``: each trial is ``crawl train`` + its final evaluation; ``baseline``: each
-    trial rolls out one open-loop travelling wave (``agents.gaits.rollout_wave``)."""
-    name: str = "sweep"
-    """Default output directory name, ``runs/sweeps/<name>``."""
-    base: str = ""
-    """Experiment YAML every train trial starts from (relative to the current directory);
-    not used by baseline sweeps."""
-    fixed: dict = field(default_factory=dict)
-    """Dotted key -> value applied to every trial, e.g. ``total_timesteps: 50000``."""
-    grid: dict = field(default_factory=dict)
-    """Dotted key -> list of values; every combination is a trial."""
-    random: dict = field(default_factory=dict)
-    """Dotted key -> ``{uniform|loguniform|randint: [low, high]}`` or ``{choice: [...]}``,
-    drawn afresh for each sample."""
-    seeds: list[int] = field(default_factory=lambda: [0])
-    """Seeds; every grid point runs once per seed."""
-    num_samples: int = 1
-    """Repeats of the whole grid (each with new random draws)."""
-    cpus_per_trial: int = 1
-    """CPUs Ray reserves per trial; concurrency is the cluster's CPUs over this."""
-
-    def __post_init__(self) -> None:
-        if self.kind not in KINDS:
-            raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
-        if self.kind == "train" and not Path(self.base).is_file():
-            raise ValueError(f"base must name an experiment YAML file, got {self.base!r}")
-        if self.kind == "baseline" and self.base:
-            raise ValueError("base is only for kind 'train'; baseline trials are WaveTrial")
-        for key, values in self.grid.items():
-            if not isinstance(values, list) or not values:
-                raise ValueError(f"grid.{key} must be a non-empty list, got {values!r}")
-        for key, spec in self.random.items():
-            check_sampler(key, spec)
-        for key in set(self.grid) & set(self.random):
-            raise ValueError(f"{key!r} is both a grid and a random axis")
-        if "seed" in self.axes or not self.seeds:
-            raise ValueError("seeds go in 'seeds' (a non-empty list), not in an axis")
-        for name in ("num_samples", "cpus_per_trial"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        first = {key: values[0] for key, values in self.grid.items()}
-        first.update({key: next(iter(spec.values()))[0] for key, spec in self.random.items()})
-        trial_config(base_data(self), self.kind, {**self.fixed, **first})  # raises if invalid
-
-    @property
-    def axes(self) -> list[str]:
-        """The swept dotted keys, grid first."""
-        return [*self.grid, *self.random]
-
-
-def check_sampler(key: str, spec) -> None:
-    """Raise unless ``spec`` is ``{sampler: [low, high]}`` or ``{choice: [values]}``."""
-    if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in SAMPLERS:
-        raise ValueError(
-            f"random.{key} must be one mapping {{sampler: args}}, sampler one of "
-            f"{SAMPLERS}; got {spec!r}"
-        )
-    ((sampler, args),) = spec.items()
-    if not isinstance(args, list) or (sampler != "choice" and len(args) != 2):
-        raise ValueError(f"random.{key}.{sampler} needs [low, high], got {args!r}")
-
-
-def load_sweep(path: str | Path) -> SweepConfig:
-    """Read a sweep YAML file; unknown keys and invalid axes are errors naming the key."""
-    with open(path) as stream:
-        return build_dataclass(SweepConfig, yaml.safe_load(stream) or {})
-
-
-def set_dotted(data: dict, key: str, value) -> None:
-    """``data[a][b] = value`` for ``key = "a.b"``, creating mappings on the way."""
-    *parents, last = key.split(".")
-    for parent in parents:
-        data = data.setdefault(parent, {})
-        if not isinstance(data, dict):
-            raise ValueError(f"{key}: {parent!r} is not a mapping")
-    data[last] = value
-
-
-def base_data(sweep: SweepConfig) -> dict:
-    """The settings trials start from: the ``base`` experiment, or ``WaveTrial`` defaults.
-
-    Read once on the driver and shipped to the trials, so cluster nodes need no copy of it.
-    """
-    base = load_config(sweep.base) if sweep.kind == "train" else WaveTrial()
-    return dataclasses.asdict(base)
-
-
-def trial_config(base: dict, kind: str, params: dict):
-    """The validated config of one trial: ``base`` with the dotted ``params`` set."""
-    data = copy.deepcopy(base)
-    for key, value in params.items():
-        set_dotted(data, key, value)
-    return config_from_dict(data) if kind == "train" else build_dataclass(WaveTrial, data)
+STATUSES = ("ok", "stopped", "error", "unfinished")  # of a trial in results.csv
+LOCAL_ONLY = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"  # "0": a local Ray binds to 127.0.0.1 only
 
 
 def anisotropy(env_id: str, env_kwargs: dict) -> float:
@@ -177,23 +48,32 @@ def anisotropy(env_id: str, env_kwargs: dict) -> float:
     return float(params.anisotropy) if body_of(env_id) == "worm" else float("nan")
 
 
-def run_trial(params: dict, sweep: SweepConfig, base: dict, out: str) -> None:
-    """Ray Tune function trainable: one trial, its metrics reported once at the end.
+def run_trial(params: dict, sweep: SweepConfig, base: dict, out: str, threads: int) -> None:
+    """Ray Tune function trainable: one trial. A train trial reports each periodic
+    evaluation (what ASHA decides on) and its final metrics; a baseline trial reports once.
 
     A train trial's run dir is ``out/<trial>/run`` (not Tune's per-session working dir), so
     a resumed sweep finds the trial's PPO checkpoint there.
     """
+    import ray
     from ray import tune
 
     cfg = trial_config(base, sweep.kind, {**sweep.fixed, **params})
+    node = ray.get_runtime_context().get_node_id()
     if sweep.kind == "train":
         from agents.train import train
 
+        if "threads" not in sweep.fixed:
+            cfg = dataclasses.replace(cfg, threads=threads)
         K = anisotropy(cfg.env_id, cfg.env_kwargs)
+
+        def report(summary: dict, timesteps: int) -> None:
+            tune.report({"mean_speed": summary["mean_speed"], "timesteps": timesteps, "K": K})
+
         run_dir = Path(out) / Path(tune.get_context().get_trial_dir()).name / "run"
-        resume = (run_dir / "checkpoint" / "model.zip").exists()
+        resume = run_dir.is_dir()
         run_dir.mkdir(parents=True, exist_ok=True)
-        metrics = train(cfg, run_dir, resume=resume, progress_bar=False)
+        metrics = train(cfg, run_dir, resume=resume, progress="lines", on_evaluation=report)
         metrics["run_dir"] = str(run_dir)
     else:
         from agents.baseline import wave_limits
@@ -203,11 +83,13 @@ def run_trial(params: dict, sweep: SweepConfig, base: dict, out: str) -> None:
         amplitude, _, _ = wave_limits(cfg.env_kwargs)
         metrics = rollout_wave(amplitude, cfg.omega, cfg.k, cfg.seconds, cfg.env_kwargs, cfg.seed)
     reported = {name: metrics[name] for name in METRICS[sweep.kind]}
-    tune.report({**reported, "K": K, "run_dir": metrics.get("run_dir", "")})
+    final = {"K": K, "run_dir": metrics.get("run_dir", ""), "node": node, "finished": True}
+    tune.report({**reported, **final})
 
 
 def param_space(sweep: SweepConfig) -> dict:
-    """Tune's search space: grid axes and seeds as ``grid_search``, random axes sampled."""
+    """Tune's search space. Grid search: grid axes and seeds as ``grid_search``, random
+    axes sampled. Optuna: grid axes as choices, random axes as distributions, one seed."""
     from ray import tune
 
     samplers = {
@@ -216,13 +98,64 @@ def param_space(sweep: SweepConfig) -> dict:
         "randint": tune.randint,
         "choice": lambda *values: tune.choice(list(values)),
     }
-    space = {key: tune.grid_search(values) for key, values in sweep.grid.items()}
+    axis = tune.grid_search if sweep.search == "grid" else tune.choice
+    space = {key: axis(values) for key, values in sweep.grid.items()}
     for key, spec in sweep.random.items():
         ((sampler, args),) = spec.items()
         numbers = args if sampler == "choice" else [float(a) for a in args]
         space[key] = samplers[sampler](*numbers)
-    space["seed"] = tune.grid_search(list(sweep.seeds))
+    space["seed"] = (
+        tune.grid_search(list(sweep.seeds)) if sweep.search == "grid" else sweep.seeds[0]
+    )
     return space
+
+
+def trial_count(sweep: SweepConfig) -> int:
+    """How many trials the sweep runs."""
+    if sweep.search == "optuna":
+        return sweep.num_samples
+    return (
+        math.prod(len(values) for values in sweep.grid.values())
+        * len(sweep.seeds)
+        * (sweep.num_samples)
+    )
+
+
+def trial_threads(sweep: SweepConfig, cluster_cpus: int) -> int:
+    """``max(1, cluster CPUs // concurrent trials)``: the threads each trial may use."""
+    concurrent = min(trial_count(sweep), max(1, cluster_cpus // sweep.cpus_per_trial))
+    return max(1, cluster_cpus // concurrent)
+
+
+def tune_config(sweep: SweepConfig, base: dict):
+    """Tune's ``TuneConfig``: the Optuna searcher and the ASHA scheduler when asked for."""
+    from ray import tune
+
+    options = {"num_samples": sweep.num_samples}
+    if sweep.search == "optuna" or sweep.scheduler == "asha":
+        options.update(metric=METRICS[sweep.kind][0], mode="max")
+    if sweep.search == "optuna":
+        from ray.tune.search.optuna import OptunaSearch
+
+        options["search_alg"] = OptunaSearch(seed=sweep.seeds[0])
+    if sweep.scheduler == "asha":
+        from ray.tune.schedulers import ASHAScheduler
+
+        trial = trial_config(base, sweep.kind, sweep.fixed | first_values(sweep))
+        options["scheduler"] = ASHAScheduler(
+            time_attr="timesteps",
+            max_t=trial.total_timesteps,
+            grace_period=sweep.asha_grace_period(trial),
+            reduction_factor=sweep.reduction_factor,
+        )
+    return tune.TuneConfig(**options)
+
+
+def first_values(sweep: SweepConfig) -> dict:
+    """The first value of every axis (a representative trial)."""
+    first = {key: values[0] for key, values in sweep.grid.items()}
+    first.update({key: next(iter(spec.values()))[0] for key, spec in sweep.random.items()})
+    return first
 
 
 def error_message(error: BaseException) -> str:
@@ -232,12 +165,23 @@ def error_message(error: BaseException) -> str:
 
 
 def result_rows(sweep: SweepConfig, results) -> list[dict]:
-    """One row per trial of a Tune ``ResultGrid``, ordered by trial directory name."""
+    """One row per trial of a Tune ``ResultGrid``, ordered by trial directory name.
+
+    Status: ``ok`` (finished), ``stopped`` (ASHA stopped it after an evaluation that
+    trailed; its last ``mean_speed`` and ``timesteps`` are in the row), ``error``, or
+    ``unfinished`` (the sweep was interrupted).
+    """
     rows = []
     for result in sorted(results, key=lambda r: Path(r.path).name):
         metrics = result.metrics or {}
-        finished = METRICS[sweep.kind][0] in metrics
-        status = "error" if result.error else "ok" if finished else "unfinished"
+        if result.error:
+            status = "error"
+        elif metrics.get("finished"):
+            status = "ok"
+        elif sweep.scheduler == "asha" and "timesteps" in metrics:
+            status = "stopped"
+        else:
+            status = "unfinished"
         row = {"trial": Path(result.path).name, "status": status}
         # a restored sweep keeps no config for its failed trials; their params.json has it
         config = result.config or json.loads((Path(result.path) / "params.json").read_text())
@@ -245,6 +189,7 @@ def result_rows(sweep: SweepConfig, results) -> list[dict]:
         row["K"] = metrics.get("K", "")
         row.update({name: metrics.get(name, "") for name in METRICS[sweep.kind]})
         row["run_dir"] = metrics.get("run_dir", "")
+        row["node"] = metrics.get("node", "")
         row["error"] = error_message(result.error) if result.error else ""
         rows.append(row)
     return rows
@@ -278,7 +223,7 @@ def write_plot(sweep: SweepConfig, rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     series = {
-        "train": [("mean_speed", "PPO"), ("baseline_speed", "best wave (grid)")],
+        "train": [("mean_speed", "PPO"), ("best_gait_speed", "best wave, same duration")],
         "baseline": [("speed", "best wave of the sweep")],
     }[sweep.kind]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -302,19 +247,31 @@ def write_plot(sweep: SweepConfig, rows: list[dict], path: Path) -> None:
 
 
 def connect(address: str | None, num_cpus: int) -> None:
-    """Join the Ray cluster at ``address``, or start a local one with ``num_cpus``."""
+    """Join the Ray cluster at ``address``, or start a local one with ``num_cpus`` whose
+    servers listen on 127.0.0.1 only (never another cluster found on this machine)."""
+    if not address:
+        os.environ[LOCAL_ONLY] = "0"  # read by ray when it is imported ...
     import ray
+    from ray._private import ray_constants
 
     if ray.is_initialized():
         return
     if address:
-        ray.init(address=address, log_to_driver=False)
-    else:
-        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
+        with user_errors(f"--address {address}"):
+            ray.init(address=address, log_to_driver=False)
+        return
+    enabled = ray_constants.ENABLE_RAY_CLUSTER
+    ray_constants.ENABLE_RAY_CLUSTER = False  # ... and here, if it was imported before
+    try:
+        ray.init(address="local", num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
+    finally:
+        ray_constants.ENABLE_RAY_CLUSTER = enabled
+        os.environ.pop(LOCAL_ONLY, None)
 
 
 def run_sweep(sweep: SweepConfig, out: Path) -> dict:
     """Run (or resume) ``sweep`` in directory ``out``; write the table, plot and best trial."""
+    import ray
     from ray import tune
 
     out = out.resolve()
@@ -322,10 +279,12 @@ def run_sweep(sweep: SweepConfig, out: Path) -> dict:
     resolved = dataclasses.asdict(sweep)
     saved = out / "sweep.yaml"
     if saved.exists() and yaml.safe_load(saved.read_text()) != resolved:
-        raise SystemExit(f"{out} holds a different sweep ({saved}); choose another --out")
+        raise UserError(f"{out} holds a different sweep ({saved}); choose another --out")
     saved.write_text(yaml.safe_dump(resolved, sort_keys=False))
+    base = base_data(sweep)
+    threads = trial_threads(sweep, int(ray.cluster_resources().get("CPU", 1)))
     trainable = tune.with_resources(
-        tune.with_parameters(run_trial, sweep=sweep, base=base_data(sweep), out=str(out)),
+        tune.with_parameters(run_trial, sweep=sweep, base=base, out=str(out), threads=threads),
         {"cpu": sweep.cpus_per_trial},
     )
     if tune.Tuner.can_restore(str(out)):
@@ -334,7 +293,7 @@ def run_sweep(sweep: SweepConfig, out: Path) -> dict:
         tuner = tune.Tuner(
             trainable,
             param_space=param_space(sweep),
-            tune_config=tune.TuneConfig(num_samples=sweep.num_samples),
+            tune_config=tune_config(sweep, base),
             run_config=tune.RunConfig(
                 name=out.name,
                 storage_path=str(out.parent),
@@ -346,24 +305,27 @@ def run_sweep(sweep: SweepConfig, out: Path) -> dict:
     write_table(rows, out / "results.csv")
     finished = [row for row in rows if row["status"] == "ok"]
     best = max(finished, key=lambda row: row[METRICS[sweep.kind][0]]) if finished else None
-    (out / "best.json").write_text(json.dumps(best, indent=2))
+    write_json(out / "best.json", best)
+    written = [out / "results.csv", out / "best.json"]
     if finished:
         write_plot(sweep, rows, out / "speed_vs_K.png")
-    return {"rows": rows, "best": best}
+        written.append(out / "speed_vs_K.png")
+    return {"rows": rows, "best": best, "written": written}
 
 
 def main(args) -> dict:
     """The ``crawl sweep`` command; ``args`` from ``agents.cli``."""
-    sweep = load_sweep(args.sweep)
-    overrides = {"num_samples": args.num_samples, "cpus_per_trial": args.cpus_per_trial}
-    sweep = dataclasses.replace(sweep, **{k: v for k, v in overrides.items() if v is not None})
+    with user_errors(args.sweep):
+        sweep = load_sweep(args.sweep)
+        overrides = {"num_samples": args.num_samples, "cpus_per_trial": args.cpus_per_trial}
+        sweep = dataclasses.replace(sweep, **{k: v for k, v in overrides.items() if v is not None})
     out = Path(args.out or Path("runs/sweeps") / sweep.name)
     connect(args.address, args.num_cpus or os.cpu_count())
     summary = run_sweep(sweep, out)
     counts = {
         status: sum(row["status"] == status for row in summary["rows"]) for status in STATUSES
     }
-    print(f"trials: {counts}; wrote {out}/results.csv")
+    print(f"trials: {counts}")
     if counts["unfinished"]:
         print("the sweep was interrupted: run the same command again to resume it")
     best = summary["best"]
@@ -371,4 +333,5 @@ def main(args) -> dict:
         metric = METRICS[sweep.kind][0]
         where = best["run_dir"] or {key: best[key] for key in [*sweep.axes, "seed"]}
         print(f"best: {metric} {best[metric]:.4f} L/s, K={best['K']:g}: {where}")
+    wrote(summary["written"])
     return summary

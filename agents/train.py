@@ -5,29 +5,41 @@ A run dir holds:
 =====================  =====================================================================
 config.yaml            the resolved config (every field, after command-line overrides)
 model.zip              final policy; ``vecnormalize.pkl`` its observation/reward statistics
-checkpoint/            latest model.zip + vecnormalize.pkl + progress.json (timesteps,
-                       wall-clock so far): what ``--resume`` starts from
+checkpoint/            the latest checkpoint set: model.zip + vecnormalize.pkl + progress.json
+                       (timesteps, wall-clock, solver failures); ``checkpoint.prev/`` the
+                       one before it. What ``--resume`` starts from (``agents.runfiles``)
 eval_history.csv       periodic deterministic evaluation (timesteps, speeds in L/s)
-baseline.json          best open-loop travelling wave for this env config (agents.baseline)
-metrics.json           final evaluation, wall-clock, timesteps, seed
+baseline.json          best open-loop gait for this env config (agents.baseline)
+metrics.json           final evaluation, the best gait's speed over the same duration,
+                       wall-clock, timesteps, seed, threads, solver failures
 tb/                    TensorBoard logs (when tensorboard is installed)
 =====================  =====================================================================
+
+Checkpoints are written every ``checkpoint_freq`` timesteps and every
+``checkpoint_seconds`` of wall-clock, atomically, as one consistent set; a run killed at
+any moment resumes from its last complete set, and its logs are trimmed back to it, so
+no TensorBoard step is logged twice.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import functools
 import importlib.util
-import json
+import multiprocessing
+import os
+import shutil
+import signal
 import time
 from pathlib import Path
 
 import gymnasium as gym
+import numba
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import (
     DummyVecEnv,
     SubprocVecEnv,
@@ -36,9 +48,17 @@ from stable_baselines3.common.vec_env import (
     VecNormalize,
 )
 
-from agents import baseline
-from agents.config import ExperimentConfig, load_config, save_config
+from agents import baseline, runfiles
+from agents.config import (
+    ExperimentConfig,
+    check_env_kwargs,
+    load_config,
+    make_env,
+    save_config,
+)
+from agents.errors import UserError, user_errors
 from agents.evaluate import evaluate_policy
+from agents.progress import ProgressCallback
 from agents.vec_env import SB3VecEnv
 
 EVAL_FIELDS = (
@@ -49,11 +69,15 @@ EVAL_FIELDS = (
     "mean_speed",
     "std_speed",
 )
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
-def make_env(env_id: str, env_kwargs: dict) -> gym.Env:
-    """``gym.make`` by reference from this module, so subprocesses register crawl_env ids."""
-    return gym.make(env_id, **env_kwargs)
+def worker_env(env_id: str, env_kwargs: dict) -> gym.Env:
+    """``make_env`` for a SubprocVecEnv worker, which leaves Ctrl-C to the main process
+    (that saves the checkpoint and closes the workers), so it prints no traceback."""
+    if multiprocessing.parent_process() is not None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return make_env(env_id, env_kwargs)
 
 
 def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
@@ -71,36 +95,67 @@ def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
             **cfg.env_kwargs,
         )
         venv = VecMonitor(SB3VecEnv(vector_env))
+    elif cfg.vectorization == "subprocess":
+        make = functools.partial(worker_env, cfg.env_id, cfg.env_kwargs)
+        venv = VecMonitor(SubprocVecEnv([make] * cfg.n_envs))
     else:
-        make_env_fn = functools.partial(make_env, cfg.env_id, cfg.env_kwargs)
-        vec_cls = SubprocVecEnv if cfg.vectorization == "subprocess" else DummyVecEnv
-        venv = VecMonitor(vec_cls([make_env_fn] * cfg.n_envs))
+        venv = VecMonitor(DummyVecEnv([lambda: make_env(cfg.env_id, cfg.env_kwargs)] * cfg.n_envs))
     venv.seed(cfg.seed)
     return venv
 
 
-def save_checkpoint(model: PPO, directory: Path, wall_clock: float) -> None:
-    """Write ``model.zip``, ``vecnormalize.pkl`` (if normalising) and ``progress.json``
-    (timesteps, wall-clock seconds so far) into ``directory``."""
-    directory.mkdir(parents=True, exist_ok=True)
-    model.save(directory / "model.zip")
-    progress = {"timesteps": model.num_timesteps, "wall_clock_seconds": round(wall_clock, 2)}
-    (directory / "progress.json").write_text(json.dumps(progress))
-    venv = model.get_env()
-    if isinstance(venv, VecNormalize):
-        venv.save(str(directory / "vecnormalize.pkl"))
+def resolve_threads(threads: int) -> int:
+    """The thread count of a run: ``threads``, or with 0 every core this process may use
+    (at most NUMBA_NUM_THREADS, which numba reads from the environment)."""
+    if threads:
+        return threads
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(cores or 1, numba.config.NUMBA_NUM_THREADS))
 
 
-class EvalCheckpointCallback(BaseCallback):
-    """Every ``eval_freq`` steps evaluate and append a row to ``eval_history.csv``; every
-    ``checkpoint_freq`` steps save ``checkpoint/``. Both count total (all-env) timesteps."""
+@contextlib.contextmanager
+def thread_policy(threads: int):
+    """Run the block with ``threads`` numba and torch threads, and the thread variables of
+    any subprocess it starts set to it; restore everything afterwards."""
+    saved_env = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    saved = numba.get_num_threads(), torch.get_num_threads()
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    torch.set_num_threads(threads)
+    os.environ.update({name: str(threads) for name in THREAD_VARIABLES})
+    try:
+        yield
+    finally:
+        numba.set_num_threads(saved[0])
+        torch.set_num_threads(saved[1])
+        for name, value in saved_env.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
-    def __init__(self, cfg: ExperimentConfig, run_dir: Path, wall_clock_offset: float):
+
+def count_solver_failures(infos) -> int:
+    """Steps of ``infos`` (one dict per env) whose worm solver failed (``solver_failed``,
+    absent means no failure); such a step ends its episode with ``truncated=True``."""
+    return sum(bool(info.get("solver_failed", False)) for info in infos)
+
+
+class RunCallback(BaseCallback):
+    """Every ``eval_freq`` steps before the last evaluate (a row of ``eval_history.csv``);
+    at the first rollout boundary after every ``checkpoint_freq`` steps or
+    ``checkpoint_seconds`` save the checkpoint set; count solver failures. Steps are total
+    (all-env) timesteps; ``progress`` is the checkpoint's ``progress.json`` a resumed run
+    continues from. ``on_evaluation(summary, timesteps)`` is called after each periodic
+    evaluation (a sweep reports it)."""
+
+    def __init__(self, cfg: ExperimentConfig, run_dir: Path, progress: dict, on_evaluation=None):
         super().__init__()
-        self.cfg = cfg
-        self.run_dir = run_dir
-        self.wall_clock_offset = wall_clock_offset
-        self.started = time.time()
+        self.cfg, self.run_dir, self.on_evaluation = cfg, run_dir, on_evaluation
+        self.wall_clock_offset = progress.get("wall_clock_seconds", 0.0)
+        self.solver_failures = progress.get("solver_failures", 0)
+        self.last_eval_speed = progress.get("last_eval_speed")
+        self.started = self.last_checkpoint = time.monotonic()
+        self.checkpointed_at = progress.get("timesteps", 0)
         self.next_eval = self.next_checkpoint = 0
 
     def _on_training_start(self) -> None:
@@ -111,18 +166,47 @@ class EvalCheckpointCallback(BaseCallback):
         return (self.num_timesteps // freq + 1) * freq if freq > 0 else float("inf")
 
     def wall_clock(self) -> float:
-        return self.wall_clock_offset + time.time() - self.started
+        return self.wall_clock_offset + time.monotonic() - self.started
+
+    def last_eval_text(self) -> str:
+        return "-" if self.last_eval_speed is None else f"{self.last_eval_speed:.3f} L/s"
 
     def _on_step(self) -> bool:
-        if self.num_timesteps >= self.next_eval:
+        self.solver_failures += count_solver_failures(self.locals.get("infos", ()))
+        # the last step's evaluation is the final one, after the last update (train())
+        if self.next_eval <= self.num_timesteps < self.cfg.total_timesteps:
             self.next_eval = self._next_multiple(self.cfg.eval_freq)
             summary = record_evaluation(self.model, self.cfg, self.run_dir, self.wall_clock())
+            self.last_eval_speed = summary["mean_speed"]
             self.logger.record("eval/mean_speed", summary["mean_speed"])
             self.logger.record("eval/mean_displacement", summary["mean_displacement"])
-        if self.num_timesteps >= self.next_checkpoint:
-            self.next_checkpoint = self._next_multiple(self.cfg.checkpoint_freq)
-            save_checkpoint(self.model, self.run_dir / "checkpoint", self.wall_clock())
+            if self.on_evaluation is not None:
+                self.on_evaluation(summary, self.num_timesteps)
         return True
+
+    def _on_rollout_start(self) -> None:
+        """Checkpoint here, between an update and the next rollout: the weights have learnt
+        from every step counted, so a resumed run repeats nothing and skips nothing."""
+        seconds = self.cfg.checkpoint_seconds
+        overdue = seconds > 0 and time.monotonic() - self.last_checkpoint >= seconds
+        due = self.num_timesteps >= self.next_checkpoint or overdue
+        if due and self.num_timesteps > self.checkpointed_at:
+            self.next_checkpoint = self._next_multiple(self.cfg.checkpoint_freq)
+            self.checkpoint()
+
+    def progress(self) -> dict:
+        """What ``progress.json`` records of the run so far."""
+        return {
+            "timesteps": self.model.num_timesteps,
+            "wall_clock_seconds": round(self.wall_clock(), 2),
+            "solver_failures": self.solver_failures,
+            "last_eval_speed": self.last_eval_speed,
+            "env_id": self.cfg.env_id,
+        }
+
+    def checkpoint(self) -> Path:
+        self.last_checkpoint, self.checkpointed_at = time.monotonic(), self.model.num_timesteps
+        return runfiles.save_checkpoint(self.model, self.run_dir, self.progress())
 
 
 def record_evaluation(model: PPO, cfg: ExperimentConfig, run_dir: Path, wall_clock: float) -> dict:
@@ -159,7 +243,7 @@ def build_model(cfg: ExperimentConfig, run_dir: Path) -> PPO:
         "net_arch": {"pi": hyper.pop("net_arch"), "vf": list(cfg.ppo.net_arch)},
         "log_std_init": hyper.pop("log_std_init"),
     }
-    return PPO(
+    model = PPO(
         "MlpPolicy",
         venv,
         policy_kwargs=policy_kwargs,
@@ -169,20 +253,45 @@ def build_model(cfg: ExperimentConfig, run_dir: Path) -> PPO:
         verbose=0,
         **hyper,
     )
+    model.crawl_env_id = cfg.env_id  # saved in model.zip: eval and --resume check it
+    return model
 
 
-def load_checkpoint(cfg: ExperimentConfig, run_dir: Path) -> PPO:
-    """PPO and VecNormalize stats from ``run_dir/checkpoint``, on fresh training envs."""
-    directory = run_dir / "checkpoint"
-    if not (directory / "model.zip").exists():
-        raise FileNotFoundError(f"nothing to resume: no {directory / 'model.zip'}")
-    venv = make_vec_env(cfg)
-    stats = directory / "vecnormalize.pkl"
-    if stats.exists():
-        venv = VecNormalize.load(str(stats), venv)
-    return PPO.load(
-        directory / "model.zip", env=venv, device="cpu", tensorboard_log=tensorboard_dir(run_dir)
-    )
+def load_checkpoint(cfg: ExperimentConfig, run_dir: Path) -> tuple[PPO | None, dict]:
+    """PPO and VecNormalize stats from the newest complete checkpoint set that loads, on
+    fresh training envs, and its progress; ``(None, {})`` if the run has none yet."""
+    failures = []
+    for directory, progress in runfiles.checkpoint_sets(run_dir):
+        venv = make_vec_env(cfg)
+        what_to_do = "resuming from an earlier checkpoint set"
+        where = f"run {run_dir}"
+        try:
+            runfiles.check_model_file(
+                directory / runfiles.MODEL, cfg.env_id, venv, where, what_to_do
+            )
+            if (directory / runfiles.STATS).exists():
+                venv = runfiles.load_normalizer(directory / runfiles.STATS, venv, what_to_do)
+            model = runfiles.load_model(
+                directory / runfiles.MODEL, cfg.env_id, venv, where, what_to_do,
+                tensorboard_log=tensorboard_dir(run_dir),
+            )  # fmt: skip
+        except runfiles.UnreadableFile as error:
+            venv.close()
+            print(error, flush=True)
+            failures.append(error)
+            continue
+        print(
+            f"resuming {run_dir} from {directory.name}/ at {progress['timesteps']} timesteps",
+            flush=True,
+        )
+        return model, progress
+    if failures:
+        raise UserError(
+            f"no checkpoint of {run_dir} can be read; start a new run with crawl train "
+            f"{run_dir / 'config.yaml'}"
+        )
+    print(f"{run_dir} has no checkpoint yet: starting it from timestep 0", flush=True)
+    return None, {}
 
 
 def tensorboard_dir(run_dir: Path) -> str | None:
@@ -190,74 +299,127 @@ def tensorboard_dir(run_dir: Path) -> str | None:
 
 
 def new_run_dir(cfg: ExperimentConfig, out: Path) -> Path:
+    """Create ``out/<env>-seed<S>-<time>/`` with its ``config.yaml``."""
     name = cfg.env_id.split("/")[-1]
     run_dir = out / f"{name}-seed{cfg.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
     run_dir.mkdir(parents=True, exist_ok=False)
+    save_config(cfg, run_dir / "config.yaml")
     return run_dir
 
 
 def train(
-    cfg: ExperimentConfig, run_dir: Path, resume: bool = False, progress_bar: bool = True
+    cfg: ExperimentConfig,
+    run_dir: Path,
+    resume: bool = False,
+    progress: str = "auto",
+    progress_every: float = 30.0,
+    on_evaluation=None,
 ) -> dict:
-    """Train to ``cfg.total_timesteps`` (continuing a checkpoint if ``resume``); metrics."""
-    torch.set_num_threads(1)  # for these small MLPs extra threads cost more than they give
-    progress = run_dir / "checkpoint" / "progress.json"
-    previous = json.loads(progress.read_text()) if resume and progress.exists() else {}
-    model = load_checkpoint(cfg, run_dir) if resume else build_model(cfg, run_dir)
-    save_config(cfg, run_dir / "config.yaml")
-    callback = EvalCheckpointCallback(cfg, run_dir, previous.get("wall_clock_seconds", 0.0))
-    remaining = cfg.total_timesteps - model.num_timesteps
-    try:
-        if remaining > 0:
-            model.learn(
-                remaining,
-                callback=callback,
-                progress_bar=progress_bar,
-                reset_num_timesteps=False,
-                tb_log_name="ppo",
+    """Train to ``cfg.total_timesteps`` (continuing the last checkpoint if ``resume``) and
+    return the metrics written to ``metrics.json``.
+
+    ``progress``: ``auto``, ``bar``, ``lines`` (every ``progress_every`` seconds) or
+    ``none`` (``agents.progress``). Ctrl-C saves a checkpoint, prints the resume command
+    last and re-raises ``KeyboardInterrupt``.
+    """
+    threads = resolve_threads(cfg.threads)
+    with thread_policy(threads):
+        model, previous = load_checkpoint(cfg, run_dir) if resume else (None, {})
+        if resume:
+            runfiles.trim_logs(run_dir, previous.get("timesteps", 0))
+        model = model or build_model(cfg, run_dir)
+        save_config(cfg, run_dir / "config.yaml")
+        run = RunCallback(cfg, run_dir, previous, on_evaluation)
+        shown = ProgressCallback(run, cfg.total_timesteps, progress, progress_every)
+        try:
+            if cfg.total_timesteps > model.num_timesteps:
+                model.learn(
+                    cfg.total_timesteps - model.num_timesteps,
+                    callback=CallbackList([run, shown]),
+                    reset_num_timesteps=False,
+                    tb_log_name="ppo",
+                )
+        except KeyboardInterrupt:
+            shown.close()
+            run.checkpoint()
+            print(
+                f"\ninterrupted at {model.num_timesteps} timesteps; checkpoint saved. Resume "
+                f"with: crawl train --resume {run_dir}",
+                flush=True,
             )
-    except KeyboardInterrupt:
-        save_checkpoint(model, run_dir / "checkpoint", callback.wall_clock())
-        print(
-            f"\ninterrupted at {model.num_timesteps} timesteps; checkpoint saved. Resume "
-            f"with: crawl train --resume {run_dir}"
-        )
-        raise
-    for directory in (run_dir, run_dir / "checkpoint"):
-        save_checkpoint(model, directory, callback.wall_clock())
-    final = record_evaluation(model, cfg, run_dir, callback.wall_clock())
-    gait = baseline.load_or_compute_best(run_dir, cfg.env_id, cfg.env_kwargs)
-    baseline_speed = baseline.speed_for(cfg.env_id, gait, final["episode_seconds"], cfg.env_kwargs)
+            raise
+        checkpoint = run.checkpoint()
+        written = runfiles.publish(run_dir, checkpoint)
+        final = record_evaluation(model, cfg, run_dir, run.wall_clock())
+    seconds = final["episode_seconds"]
+    best = baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, seconds)
     metrics = {
         **{name: final[name] for name in EVAL_FIELDS[2:]},
-        "episode_seconds": final["episode_seconds"],
+        "episode_seconds": seconds,
+        **best,
+        "speed_ratio": final["mean_speed"] / best["best_gait_speed"],
         "timesteps": model.num_timesteps,
-        "wall_clock_seconds": round(callback.wall_clock(), 2),
+        "wall_clock_seconds": round(run.wall_clock(), 2),
         "seed": cfg.seed,
         "env_id": cfg.env_id,
-        "baseline_gait": gait,
-        "baseline_speed": baseline_speed,
-        "speed_ratio": final["mean_speed"] / baseline_speed,
+        "threads": threads,
+        "solver_failures": run.solver_failures,
+        "eval_solver_failures": final["solver_failures"],
     }
-    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    return metrics
+    runfiles.write_json(run_dir / "metrics.json", metrics)
+    written += [run_dir / name for name in ("metrics.json", "eval_history.csv", "baseline.json")]
+    return {**metrics, "written": [str(path) for path in written]}
 
 
 def main(args) -> dict:
-    """The ``crawl train`` command; ``args`` from ``agents.cli``. Returns metrics + run_dir."""
-    if args.resume:
-        run_dir = Path(args.resume)
-        cfg = load_config(run_dir / "config.yaml")
+    """The ``crawl train`` command; ``args`` from ``agents.cli``. Returns metrics + run_dir.
+
+    The config and its ``env_kwargs`` are validated (the env is built once) before a run
+    dir exists; a start that fails before its first checkpoint leaves no run dir behind.
+    """
+    run_dir = Path(args.resume) if args.resume else None
+    if run_dir is not None:
+        if not (run_dir / "config.yaml").is_file():
+            raise UserError(f"--resume {run_dir}: not a run dir (it has no config.yaml)")
+        with user_errors(str(run_dir / "config.yaml")):
+            cfg = load_config(run_dir / "config.yaml")
     elif args.config:
-        cfg = load_config(args.config)
-        run_dir = None
+        with user_errors(args.config):
+            cfg = load_config(args.config)
     else:
-        raise SystemExit("crawl train: give a CONFIG file or --resume RUN_DIR")
-    overrides = {"total_timesteps": args.timesteps, "seed": args.seed}
-    cfg = dataclasses.replace(cfg, **{k: v for k, v in overrides.items() if v is not None})
-    if run_dir is None:
+        raise UserError("give a CONFIG file or --resume RUN_DIR")
+    overrides = {"total_timesteps": args.timesteps, "seed": args.seed, "threads": args.threads}
+    with user_errors("command line"):
+        cfg = dataclasses.replace(cfg, **{k: v for k, v in overrides.items() if v is not None})
+    with user_errors(f"env_kwargs of {cfg.env_id}"):
+        check_env_kwargs(cfg)
+    created = run_dir is None
+    if created:
         run_dir = new_run_dir(cfg, Path(args.out))
-    print(f"run dir: {run_dir}")
-    metrics = train(cfg, run_dir, resume=bool(args.resume), progress_bar=not args.no_progress)
-    print(json.dumps(metrics, indent=2))
+    print(f"run dir: {run_dir}", flush=True)
+    progress = "none" if args.no_progress else "auto"
+    try:
+        metrics = train(cfg, run_dir, bool(args.resume), progress, args.progress_every)
+    except BaseException:
+        if created and not runfiles.checkpoint_sets(run_dir):
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
+    print_summary(metrics)
+    runfiles.wrote(metrics.pop("written"))
     return {**metrics, "run_dir": str(run_dir)}
+
+
+def print_summary(metrics: dict) -> None:
+    """The run in four lines: budget, policy, the best open-loop gait, their ratio."""
+    env_id = metrics["env_id"]
+    speed_unit, time_unit = baseline.units(env_id)
+    print(
+        f"{env_id}  {metrics['timesteps']:,} timesteps in {metrics['wall_clock_seconds']:.1f} s "
+        f"(threads {metrics['threads']}), solver failures {metrics['solver_failures']}"
+    )
+    print(
+        f"  policy      speed {metrics['mean_speed']:.4f} +- {metrics['std_speed']:.4f} "
+        f"{speed_unit} over {metrics['episode_seconds']:g} {time_unit} (deterministic)"
+    )
+    print(f"  {baseline.describe_best(metrics, env_id)}")
+    print(f"  ratio       {metrics['speed_ratio']:.3f}")

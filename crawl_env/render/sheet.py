@@ -51,16 +51,32 @@ def render_sheet(
     labels, which would overlap on narrow bands); ``caption`` goes in the top-left corner.
     """
     canvas = sheet_canvas(
-        positions, triangles, element_band, contraction, friction, max_contraction, length,
-        width, height, caption,
-    )  # fmt: skip
+        positions,
+        triangles,
+        element_band,
+        contraction,
+        friction,
+        max_contraction,
+        length,
+        width,
+        height,
+        caption,
+    )
     return canvas.array()
 
 
 def sheet_canvas(
-    positions, triangles, element_band, contraction, friction, max_contraction, length,
-    width=480, height=480, caption=None,
-) -> Canvas:  # fmt: skip
+    positions,
+    triangles,
+    element_band,
+    contraction,
+    friction,
+    max_contraction,
+    length,
+    width=480,
+    height=480,
+    caption=None,
+) -> Canvas:
     """The ``Canvas`` that ``render_sheet`` returns as an array (its texts can be inspected)."""
     canvas = Canvas(width, height, positions.mean(axis=0), span=2.0 * length)
     canvas.ground_grid(0.25 * length)

@@ -1,4 +1,4 @@
-"""``crawl`` and each subcommand answer --help."""
+"""``crawl``: every subcommand answers --help; every mistake is one line with exit status 2."""
 
 from __future__ import annotations
 
@@ -8,11 +8,18 @@ import sys
 import pytest
 
 from agents.cli import main
+from agents.errors import UserError
+
+WORM_KEYWORDS = (
+    "action_mode, bend_stiffness, dt, friction, k_max, length, max_moment, mu_n, mu_t, "
+    "n_segments, n_substeps, newton_tol, omega_max, render_mode, reset_noise_scale, "
+    "stretch_stiffness, wave_time_constant"
+)
 
 
 @pytest.mark.parametrize(
     "argv",
-    [[], ["train"], ["eval"], ["baseline"], ["baseline", "worm-wave"], ["paper"]],
+    [[], ["train"], ["eval"], ["baseline"], ["baseline", "worm-wave"], ["paper"], ["sweep"]],
 )
 def test_help_exits_cleanly(argv, capsys):
     with pytest.raises(SystemExit) as exit_info:
@@ -29,6 +36,136 @@ def test_console_entry_point_runs():
     assert "train" in result.stdout and "baseline" in result.stdout
 
 
-def test_train_without_config_or_resume_is_an_error():
-    with pytest.raises(SystemExit, match="CONFIG"):
-        main(["train"])
+def one_line_error(argv, capsys) -> str:
+    """Run ``crawl argv``; assert exit status 2 and nothing but one line on stderr."""
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.endswith("\n") and err.count("\n") == 1, err
+    return err.rstrip("\n")
+
+
+@pytest.fixture
+def write(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+
+    def write(name: str, text: str) -> str:
+        (tmp_path / name).write_text(text)
+        return name
+
+    return write
+
+
+def test_a_missing_config_file(write, capsys):
+    assert one_line_error(["train", "missing.yaml"], capsys) == (
+        "crawl train: missing.yaml: no such file: missing.yaml"
+    )
+
+
+def test_a_config_with_an_unknown_key(write, capsys):
+    path = write("bad.yaml", "n_env: 4\n")
+    assert one_line_error(["train", path], capsys) == (
+        "crawl train: bad.yaml: unknown config key 'n_env'; allowed here: checkpoint_freq, "
+        "checkpoint_seconds, env_id, env_kwargs, eval_episodes, eval_freq, n_envs, "
+        "normalize_obs, normalize_reward, ppo, seed, threads, total_timesteps, vectorization"
+    )
+
+
+def test_a_config_with_an_unknown_env_id(write, capsys):
+    path = write("bad.yaml", "env_id: crawl_env/Nope-v0\n")
+    assert one_line_error(["train", path], capsys) == (
+        "crawl train: bad.yaml: env_id 'crawl_env/Nope-v0' is not registered; known: "
+        "crawl_env/Sheet-v0, crawl_env/Worm-v0, crawl_env/WormWave-v1"
+    )
+
+
+def test_a_config_that_is_not_yaml(write, capsys):
+    path = write("bad.yaml", "ppo: [\n")
+    assert one_line_error(["train", path], capsys) == (
+        "crawl train: bad.yaml: while parsing a flow node; expected the node content, but "
+        "found '<stream end>'; in \"bad.yaml\", line 2, column 1"
+    )
+
+
+def test_a_mistyped_env_keyword_fails_before_any_run_dir_exists(write, tmp_path, capsys):
+    path = write("bad.yaml", "env_kwargs: {n_segmnts: 10}\n")
+    assert one_line_error(["train", path, "--out", "runs"], capsys) == (
+        "crawl train: env_kwargs of crawl_env/Worm-v0: WormEnv got an unexpected keyword "
+        f"argument 'n_segmnts' (did you mean 'n_segments'?); valid keywords: {WORM_KEYWORDS}"
+    )
+    assert not (tmp_path / "runs").exists()
+
+
+def test_an_env_keyword_out_of_range_fails_before_any_run_dir_exists(write, tmp_path, capsys):
+    path = write("bad.yaml", "env_kwargs: {dt: -1}\n")
+    assert one_line_error(["train", path, "--out", "runs"], capsys) == (
+        "crawl train: env_kwargs of crawl_env/Worm-v0: dt must be finite and in "
+        "[1e-06, 1000000.0], got -1.0"
+    )
+    assert not (tmp_path / "runs").exists()
+
+
+def test_train_without_config_or_resume(capsys):
+    assert one_line_error(["train"], capsys) == (
+        "crawl train: give a CONFIG file or --resume RUN_DIR"
+    )
+
+
+def test_resume_of_a_directory_that_is_no_run(tmp_path, capsys):
+    assert one_line_error(["train", "--resume", str(tmp_path)], capsys) == (
+        f"crawl train: --resume {tmp_path}: not a run dir (it has no config.yaml)"
+    )
+
+
+def test_eval_of_a_missing_run(capsys):
+    assert one_line_error(["eval", "nowhere"], capsys) == (
+        "crawl eval: no model at nowhere; pass a run dir or a model .zip"
+    )
+
+
+def test_baseline_with_a_mistyped_env_keyword(capsys):
+    argv = ["baseline", "worm-wave", "--env-kwargs", '{"frictio": "agar"}']
+    assert one_line_error(argv, capsys) == (
+        "crawl baseline: --env-kwargs: WormEnv got an unexpected keyword argument 'frictio' "
+        f"(did you mean 'friction'?); valid keywords: {WORM_KEYWORDS}"
+    )
+
+
+def test_a_missing_sweep_file(capsys):
+    assert one_line_error(["sweep", "missing.yaml"], capsys) == (
+        "crawl sweep: missing.yaml: no such file: missing.yaml"
+    )
+
+
+@pytest.mark.parametrize(
+    "argv, module, extra",
+    [
+        (["train", "x.yaml"], "stable_baselines3", "train"),
+        (["eval", "run"], "torch", "train"),
+        (["baseline", "worm-wave"], "matplotlib", "train"),
+        (["sweep", "x.yaml"], "ray", "sweep"),
+    ],
+)
+def test_a_missing_extra_names_the_pip_command(argv, module, extra, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, module, None)  # as if it were not installed
+    assert one_line_error(argv, capsys) == (
+        f"crawl {argv[0]}: crawl {argv[0]} needs the '{extra}' extra ({module} is not "
+        f'installed): pip install -e ".[{extra}]"'
+    )
+
+
+def test_debug_shows_the_traceback_instead(capsys):
+    with pytest.raises(UserError, match="give a CONFIG file"):
+        main(["train", "--debug"])
+
+
+def test_the_installed_command_prints_no_traceback(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "agents.cli", "train", str(tmp_path / "missing.yaml")],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 2
+    missing = tmp_path / "missing.yaml"
+    assert result.stderr == f"crawl train: {missing}: no such file: {missing}\n"

@@ -36,10 +36,11 @@ def eval_rows(run_dir):
 
 
 def test_trained_model_saves_reloads_and_evaluates(run_dir):
-    metrics = train(config_from_dict(TINY), run_dir, progress_bar=False)
+    metrics = train(config_from_dict(TINY), run_dir, progress="none")
     assert metrics["timesteps"] == 512
     for name in ("config.yaml", "model.zip", "vecnormalize.pkl", "metrics.json"):
         assert (run_dir / name).exists(), name
+    assert metrics["best_gait_seconds"] == metrics["episode_seconds"] == 50.0
     model, obs_normalizer, cfg, _ = load_run(run_dir)
     summary = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.seed + 10_000)
     assert summary["summary"]["mean_speed"] == pytest.approx(metrics["mean_speed"])
@@ -47,7 +48,7 @@ def test_trained_model_saves_reloads_and_evaluates(run_dir):
 
 
 def test_resume_continues_the_timestep_count(run_dir):
-    first = train(config_from_dict(TINY), run_dir, progress_bar=False)
+    first = train(config_from_dict(TINY), run_dir, progress="none")
     main(["train", "--resume", str(run_dir), "--timesteps", "1024", "--no-progress"])
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert metrics["timesteps"] == 1024
@@ -57,11 +58,11 @@ def test_resume_continues_the_timestep_count(run_dir):
 
 
 def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
-    train(config_from_dict(TINY), run_dir, progress_bar=False)
+    train(config_from_dict(TINY), run_dir, progress="none")
     main(["eval", str(run_dir / "model.zip"), "--episodes", "1", "--verify", "--json"])
     summary = json.loads(capsys.readouterr().out)
     assert summary["verify_relative_change"] < 0.05
-    assert summary["baseline_gait"] == GAIT  # read from the run dir, not recomputed
+    assert summary["best_gait"] == {"omega": 31.4, "k": 9.2}  # read from the run dir
     assert (run_dir / "eval_track.png").exists()
     assert (run_dir / "eval_actions.png").stat().st_size > 0
 
@@ -71,7 +72,7 @@ def test_a_trained_policy_returns_zero_under_isotropic_friction(run_dir):
     worm, but under isotropic friction its return is zero to round-off."""
     import dataclasses
 
-    train(config_from_dict(TINY), run_dir, progress_bar=False)
+    train(config_from_dict(TINY), run_dir, progress="none")
     model, obs_normalizer, cfg, _ = load_run(run_dir)
     iso = dataclasses.replace(cfg, env_kwargs={**cfg.env_kwargs, "friction": "isotropic"})
     paper = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=1)["summary"]

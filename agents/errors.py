@@ -1,0 +1,75 @@
+"""Mistakes a user can fix, as one line each.
+
+A ``UserError`` is a bad config, an unknown env id or keyword, a missing, truncated or
+corrupted file, or a missing extra. ``crawl`` prints its message as one line on stderr and
+exits with status 2, with no traceback unless ``--debug``. Library functions keep raising
+``ValueError``/``TypeError``; the commands turn them into ``UserError`` where they read the
+user's input (``user_errors``).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from contextlib import contextmanager
+
+EXTRAS = {  # module -> the extra that installs it
+    "stable_baselines3": "train",
+    "torch": "train",
+    "matplotlib": "train",
+    "yaml": "train",
+    "tqdm": "train",
+    "ray": "sweep",
+    "optuna": "sweep",
+}
+
+
+class UserError(Exception):
+    """A mistake the user can fix; its message is the one line the CLI prints."""
+
+
+def one_line(error: BaseException) -> str:
+    """An exception's message on one line (its lines joined by "; "), or its type name."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    return "; ".join(lines) if lines else type(error).__name__
+
+
+@contextmanager
+def user_errors(context: str):
+    """Turn a ``ValueError``, ``TypeError`` or ``OSError`` (bad values, missing files) raised
+    inside the block into a ``UserError`` prefixed with ``context``."""
+    try:
+        yield
+    except UserError:
+        raise
+    except FileNotFoundError as error:
+        raise UserError(f"{context}: no such file: {error.filename}") from error
+    except (ValueError, TypeError, OSError, *_yaml_errors()) as error:
+        raise UserError(f"{context}: {one_line(_unwrapped(error))}") from error
+
+
+def _unwrapped(error: BaseException) -> BaseException:
+    """The env's own error where ``gym.make`` re-raised it with words appended."""
+    inner = error.__context__
+    if isinstance(error, TypeError) and isinstance(inner, TypeError):
+        if str(error).startswith(str(inner)):
+            return inner
+    return error
+
+
+def _yaml_errors() -> tuple[type[BaseException], ...]:
+    try:
+        import yaml
+    except ImportError:
+        return ()
+    return (yaml.YAMLError,)
+
+
+def require_extra(command: str, *modules: str) -> None:
+    """Raise a ``UserError`` naming the extra to install if any of ``modules`` is missing."""
+    for module in modules:
+        if importlib.util.find_spec(module) is None:
+            extra = EXTRAS[module]
+            raise UserError(
+                f"{command} needs the '{extra}' extra ({module} is not installed): "
+                f'pip install -e ".[{extra}]"'
+            )

@@ -1,0 +1,241 @@
+"""Training never loses more than it must: atomic checkpoint sets, kill -9 and Ctrl-C at any
+moment, corrupted files and mismatched models answered in one line."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents import runfiles
+from agents.cli import main
+from agents.config import config_from_dict, save_config
+from agents.train import build_model, train
+
+TINY = {
+    "env_id": "crawl_env/Worm-v0",
+    "n_envs": 2,
+    "total_timesteps": 512,
+    "eval_freq": 256,
+    "checkpoint_freq": 256,
+    "eval_episodes": 1,
+    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
+}
+GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
+ENV = {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
+
+
+def new_run(tmp_path: Path, **changes) -> Path:
+    """A run dir with its config and a precomputed baseline (the tests skip the search)."""
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    save_config(config_from_dict({**TINY, **changes}), run_dir / "config.yaml")
+    (run_dir / "baseline.json").write_text(json.dumps(GAIT))
+    return run_dir
+
+
+def test_a_checkpoint_is_a_complete_set_and_the_previous_set_is_kept(tmp_path):
+    run_dir = new_run(tmp_path)
+    train(config_from_dict(TINY), run_dir, progress="none")
+    sets = runfiles.checkpoint_sets(run_dir)
+    assert [directory.name for directory, _ in sets] == ["checkpoint", "checkpoint.prev"]
+    for directory, progress in sets:
+        assert sorted(p.name for p in directory.iterdir()) == [
+            "model.zip", "progress.json", "vecnormalize.pkl",
+        ]  # fmt: skip
+        assert progress["env_id"] == TINY["env_id"]
+    assert [progress["timesteps"] for _, progress in sets] == [512, 256]
+    # a set torn by a kill (a file shorter than progress.json says) is not a checkpoint
+    (run_dir / "checkpoint" / "model.zip").write_bytes(b"torn")
+    assert [d.name for d, _ in runfiles.checkpoint_sets(run_dir)] == ["checkpoint.prev"]
+
+
+@pytest.mark.parametrize("seconds, saves", [(0.0, [512]), (1e-6, [128, 256, 384, 512])])
+def test_checkpoints_are_also_written_by_wall_clock(tmp_path, monkeypatch, seconds, saves):
+    # with no step-based checkpoints, a wall-clock interval shorter than a rollout saves one
+    # at every rollout boundary (64 steps x 2 envs); without it only the final one is saved
+    written = []
+    save = runfiles.save_checkpoint
+    monkeypatch.setattr(
+        runfiles,
+        "save_checkpoint",
+        lambda model, run_dir, progress: (
+            written.append(progress["timesteps"]) or save(model, run_dir, progress)
+        ),
+    )
+    cfg = {**TINY, "checkpoint_freq": 0, "eval_freq": 0, "checkpoint_seconds": seconds}
+    train(config_from_dict(cfg), new_run(tmp_path, **cfg), progress="none")
+    assert written == saves
+
+
+def crawl(*argv: str, **popen) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "agents.cli", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=ENV,
+        **popen,
+    )
+
+
+def wait_for_line(process: subprocess.Popen, prefix: str) -> str:
+    for line in process.stdout:
+        if line.startswith(prefix):
+            return line
+    raise AssertionError(f"the process ended before printing {prefix!r}")
+
+
+def tensorboard_steps(run_dir: Path) -> Counter:
+    """(tag, step) of every scalar in every TensorBoard event file of the run."""
+    from tensorboard.backend.event_processing.event_file_loader import EventFileLoader
+
+    seen = Counter()
+    for path in sorted((run_dir / "tb").rglob("events.out.tfevents.*")):
+        for event in EventFileLoader(str(path)).Load():
+            for value in event.summary.value:
+                seen[value.tag, event.step] += 1
+    return seen
+
+
+@pytest.mark.slow
+def test_kill_9_at_random_moments_then_resume_always_resumes_from_the_last_checkpoint(tmp_path):
+    cfg = {**TINY, "total_timesteps": 4096, "checkpoint_freq": 256, "checkpoint_seconds": 0.3}
+    run_dir = new_run(tmp_path, **cfg)
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+    rng = random.Random(0)
+    resumed_at = []
+    for attempt in range(5):
+        sets = runfiles.checkpoint_sets(run_dir)
+        expected = sets[0][1]["timesteps"] if sets else 0
+        process = crawl("train", "--resume", str(run_dir), "--no-progress")
+        wait_for_line(process, "run dir: ")
+        start = process.stdout.readline()
+        if sets:
+            assert start == f"resuming {run_dir} from checkpoint/ at {expected} timesteps\n"
+        else:
+            assert start == f"{run_dir} has no checkpoint yet: starting it from timestep 0\n"
+        resumed_at.append(expected)
+        if attempt < 4:
+            time.sleep(rng.uniform(0.5, 2.5))
+            os.kill(process.pid, signal.SIGKILL)
+            process.wait(timeout=60)
+            process.stdout.close()
+    output = process.communicate(timeout=300)[0]
+    assert process.returncode == 0, output
+    assert json.loads((run_dir / "metrics.json").read_text())["timesteps"] == 4096
+    assert resumed_at == sorted(resumed_at) and resumed_at[-1] > 0  # work was kept
+    steps = tensorboard_steps(run_dir)
+    assert steps and max(steps.values()) == 1, [k for k, n in steps.items() if n > 1]
+    with open(run_dir / "eval_history.csv") as stream:
+        rows = [int(row["timesteps"]) for row in csv.DictReader(stream)]
+    assert rows == sorted(set(rows)) and rows[-1] == 4096
+
+
+@pytest.mark.slow
+def test_ctrl_c_saves_a_checkpoint_and_prints_the_resume_line_last(tmp_path):
+    cfg = {**TINY, "total_timesteps": 200_000, "eval_freq": 0, "checkpoint_freq": 1024}
+    (tmp_path / "long.yaml").write_text(yaml.safe_dump(cfg))
+    process = crawl("train", str(tmp_path / "long.yaml"), "--out", str(tmp_path / "runs"),
+                    "--progress-every", "0.2")  # fmt: skip
+    run_dir = Path(wait_for_line(process, "run dir: ").split(": ", 1)[1].strip())
+    wait_for_line(process, "progress ")
+    process.send_signal(signal.SIGINT)
+    output = process.communicate(timeout=120)[0]
+    assert process.returncode == 130
+    assert "Traceback" not in output
+    last = output.rstrip().splitlines()[-1]
+    assert last.startswith("interrupted at ") and last.endswith(
+        f"checkpoint saved. Resume with: crawl train --resume {run_dir}"
+    )
+    progress = runfiles.read_progress(run_dir / "checkpoint")
+    assert progress["timesteps"] == int(last.split()[2])
+
+
+def trained_run(tmp_path: Path) -> Path:
+    run_dir = new_run(tmp_path)
+    train(config_from_dict(TINY), run_dir, progress="none")
+    return run_dir
+
+
+def test_a_truncated_model_is_one_line_naming_the_file_and_what_to_do(tmp_path, capsys):
+    run_dir = trained_run(tmp_path)
+    model = run_dir / "model.zip"
+    model.write_bytes(model.read_bytes()[:1000])
+    with pytest.raises(SystemExit) as exit_info:
+        main(["eval", str(run_dir)])
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err == (
+        f"crawl eval: {model} cannot be read (File is not a zip file): it is truncated or "
+        f"corrupted; evaluate another copy ({run_dir}/model.zip, or the model.zip of its "
+        f"checkpoint/ or checkpoint.prev/), or resume the run: crawl train --resume "
+        f"{run_dir}\n"
+    )
+
+
+def test_a_corrupted_normalizer_is_one_line_naming_the_file(tmp_path, capsys):
+    run_dir = trained_run(tmp_path)
+    stats = run_dir / "vecnormalize.pkl"
+    stats.write_bytes(b"not a pickle")
+    with pytest.raises(SystemExit):
+        main(["eval", str(run_dir)])
+    err = capsys.readouterr().err
+    assert err.startswith(f"crawl eval: {stats} cannot be read (") and err.count("\n") == 1
+    assert "it is truncated or corrupted; evaluate another copy" in err
+
+
+def test_resume_falls_back_to_the_previous_set_when_the_latest_is_corrupted(tmp_path, capsys):
+    run_dir = trained_run(tmp_path)
+    latest = run_dir / "checkpoint" / "vecnormalize.pkl"
+    size = latest.stat().st_size
+    latest.write_bytes(b"x" * size)  # same size, so the set looks complete: a bad disk
+    main(["train", "--resume", str(run_dir), "--timesteps", "768", "--no-progress"])
+    out = capsys.readouterr().out
+    assert f"{latest} cannot be read (" in out
+    assert f"resuming {run_dir} from checkpoint.prev/ at 256 timesteps" in out
+    assert json.loads((run_dir / "metrics.json").read_text())["timesteps"] == 768
+
+
+def test_a_sheet_policy_in_a_worm_run_is_refused_naming_both_ids(tmp_path, capsys):
+    # shapes equal on purpose: Sheet-v0 with 2 bands and Worm-v0 with 5 segments both have
+    # 12 observations and 4 actions
+    sheet = config_from_dict({**TINY, "env_id": "crawl_env/Sheet-v0",
+                              "env_kwargs": {"n_bands": 2, "nx": 4, "ny": 4}})  # fmt: skip
+    worm = new_run(tmp_path, env_kwargs={"n_segments": 5})
+    model = build_model(sheet, tmp_path)
+    assert model.observation_space.shape == (12,) and model.action_space.shape == (4,)
+    model.save(worm / "model.zip")
+    with pytest.raises(SystemExit):
+        main(["eval", str(worm)])
+    assert capsys.readouterr().err == (
+        f"crawl eval: {worm}/model.zip is a policy for crawl_env/Sheet-v0, but run {worm} is "
+        "crawl_env/Worm-v0: use it with a run of crawl_env/Sheet-v0\n"
+    )
+    shutil.copytree(worm, tmp_path / "resume")
+    runfiles.save_checkpoint(model, tmp_path / "resume", {"timesteps": 0})
+    with pytest.raises(SystemExit):
+        main(["train", "--resume", str(tmp_path / "resume"), "--no-progress"])
+    assert "is a policy for crawl_env/Sheet-v0, but run" in capsys.readouterr().err
+
+
+def test_a_policy_whose_spaces_differ_is_refused_even_without_an_env_id(tmp_path, capsys):
+    worm = new_run(tmp_path, env_kwargs={"n_segments": 6})
+    model = build_model(config_from_dict(TINY), tmp_path)  # 20 segments
+    del model.crawl_env_id  # as saved before the id was recorded
+    model.save(worm / "model.zip")
+    with pytest.raises(SystemExit):
+        main(["eval", str(worm)])
+    err = capsys.readouterr().err
+    assert err.startswith(f"crawl eval: {worm}/model.zip: the policy's observation space Box(")
+    assert f"does not match crawl_env/Worm-v0 as run {worm} configures it (Box(" in err

@@ -1,0 +1,63 @@
+"""Progress you can see anywhere: a line at a fixed interval off a terminal, a bar that counts
+towards the total on one."""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+from types import SimpleNamespace
+
+from agents.config import config_from_dict
+from agents.progress import ProgressCallback, progress_line
+from agents.train import train
+
+TINY = {
+    "env_id": "crawl_env/Worm-v0",
+    "n_envs": 2,
+    "total_timesteps": 512,
+    "eval_freq": 256,
+    "checkpoint_freq": 0,
+    "eval_episodes": 1,
+    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
+}
+GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
+LINE = re.compile(
+    r"progress [\d,]+/512 steps \(\d+\.\d%\) \| [\d,]+ steps/s \| elapsed \d:\d\d:\d\d \| "
+    r"eta (\d:\d\d:\d\d|\?) \| last eval (-|-?\d\.\d{3} L/s) \| solver failures 0"
+)
+
+
+def test_the_progress_line_shows_steps_rate_elapsed_eta_last_evaluation_and_failures():
+    assert progress_line(12_288, 600_000, 1234.4, 10.2, "1.234 L/s", 3) == (
+        "progress 12,288/600,000 steps (2.0%) | 1,234 steps/s | elapsed 0:00:10 | eta 0:07:56"
+        " | last eval 1.234 L/s | solver failures 3"
+    )
+
+
+def test_off_a_terminal_training_prints_progress_lines_and_a_last_one_at_the_end(tmp_path, capsys):
+    (tmp_path / "baseline.json").write_text(json.dumps(GAIT))
+    train(config_from_dict(TINY), tmp_path, progress="auto", progress_every=0.05)
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("progress")]
+    assert len(lines) >= 2 and all(LINE.fullmatch(line) for line in lines), lines
+    assert lines[-1].startswith("progress 512/512 steps (100.0%)")
+    assert "last eval - |" not in lines[-1]  # the evaluation at 256 steps is shown
+
+
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_on_a_terminal_the_bar_counts_towards_the_total_after_a_resume():
+    run = SimpleNamespace(last_eval_text=lambda: "-", solver_failures=0, wall_clock=lambda: 0.0)
+    stream = Terminal()
+    callback = ProgressCallback(run, total=1024, mode="auto", stream=stream)
+    callback.model = SimpleNamespace(num_timesteps=512)  # resumed at 512 of 1024 steps
+    callback.on_training_start({}, {})
+    assert callback.mode == "bar" and (callback.bar.n, callback.bar.total) == (512, 1024)
+    callback.model.num_timesteps = 768
+    callback.on_step()
+    assert callback.bar.n == 768
+    callback.on_training_end()
+    assert "75%" in stream.getvalue() and "768/1.02k" in stream.getvalue()
