@@ -22,7 +22,7 @@ test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(PY) -c "import ray.tune, rl_zoo3"  # the extras' tests skip without them: fail instead
-	$(PY) -m pytest -q
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 NUMBA_NUM_THREADS=1 $(PY) -m pytest -q  # see tests/conftest.py
 
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet "gymnasium[mujoco]>=1.4,<2"

@@ -12,6 +12,7 @@ from pathlib import Path
 from PIL import Image
 
 from agents.gaits import rollout_wave
+from agents.runfiles import wrote
 from crawl_env.render.worm import draw_worm
 
 
@@ -30,7 +31,7 @@ def main(argv: list[str] | None = None) -> None:
         if friction == "paper":
             path = args.out / "paper_gait.png"
             Image.fromarray(draw_worm(r["positions"], r["track"], 1.0)).save(path)
-    print(f"wrote {path}")
+    wrote([path])
 
 
 if __name__ == "__main__":

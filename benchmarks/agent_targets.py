@@ -59,11 +59,11 @@ def bench(name: str, seed: int, out: Path) -> dict:
         "timesteps": metrics["timesteps"],
         "wall_clock": metrics["wall_clock_seconds"],
         "speed": summary["mean_speed"],
-        "baseline": summary["baseline_speed"],
+        "baseline": summary["best_gait_speed"],
         "ratio": summary["speed_ratio"],
         "target": TARGETS[name],
         "verify": summary["verify_relative_change"],
-        "reached": first_reached(metrics["run_dir"], TARGETS[name] * summary["baseline_speed"]),
+        "reached": first_reached(metrics["run_dir"], TARGETS[name] * summary["best_gait_speed"]),
         "run_dir": metrics["run_dir"],
     }
 

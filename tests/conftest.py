@@ -1,17 +1,26 @@
-"""Shared fixtures: the worm's converged reference solution is computed once per run."""
+"""Shared fixtures: the worm's converged reference solution is computed once per run.
+
+The suite runs single-threaded (numba, OpenMP, MKL; torch follows, see
+``agents.train.resolve_threads``), and so do the subprocesses it starts (RL Zoo, crawl
+train), so that it neither spins against other work on the machine nor depends on the core
+count. Set the variables yourself to test with more threads.
+"""
 
 from __future__ import annotations
 
 import os
 
-import numpy as np
-import pytest
-from hypothesis import settings
-from scipy.integrate import solve_ivp
+for _name in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")  # before numba is imported below
 
-from crawl_env.physics.wave import held_wave
-from crawl_env.physics.worm import WormParams, straight_positions
-from crawl_env.physics.worm_forces import CHORD_MIN, add_internal_forces
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+from crawl_env.physics.wave import held_wave  # noqa: E402
+from crawl_env.physics.worm import WormParams, straight_positions  # noqa: E402
+from crawl_env.physics.worm_forces import CHORD_MIN, add_internal_forces  # noqa: E402
 
 # CI replays the same hypothesis examples every run; locally each run explores new ones.
 settings.register_profile("ci", derandomize=True, print_blob=True)

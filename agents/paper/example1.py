@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.gaits import rollout_inchworm
+from agents.runfiles import wrote
 from crawl_env.physics.sheet import Sheet, SheetParams
 
 
@@ -155,6 +156,7 @@ def main(argv: list[str] | None = None) -> None:
             f"({r['case']}) c={r['c']:.3f}  body dx={r['body_dx']:+.3e}  "
             f"contact dx={r['contact_dx']:+.3e}"
         )
+    wrote([Path(args.out) / "example1.csv", Path(args.out) / "example1.png"])
 
 
 if __name__ == "__main__":

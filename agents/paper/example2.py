@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 
 from agents.gaits import rollout_wave
+from agents.runfiles import wrote
 
 OMEGAS = tuple(math.pi * w for w in (0.25, 0.5, 1, 2, 3, 4, 6, 8, 10, 12, 16))
 WAVE_NUMBERS = tuple(math.pi * k for k in (0.25, 0.5, 1, 1.5, 2, 2.5, 3, 4, 6, 8))
@@ -76,9 +77,10 @@ def main(argv: list[str] | None = None) -> None:
     plot(rows, args.out / "example2.png")
     best = max(rows, key=lambda r: r["displacement"])
     print(
-        f"wrote {args.out}/example2.csv and example2.png; best of the sweeps: "
-        f"omega={best['omega']:.3g}, k={best['k']:.3g}, {best['speed']:.3f} L/s"
+        f"best of the sweeps: omega={best['omega']:.3g}, k={best['k']:.3g}, "
+        f"{best['speed']:.3f} L/s over {args.seconds:g} s"
     )
+    wrote([args.out / "example2.csv", args.out / "example2.png"])
 
 
 if __name__ == "__main__":

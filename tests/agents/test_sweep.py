@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import ipaddress
 import json
+import os
 from pathlib import Path
 
 import pytest
 
 from agents.cli import main
 from agents.config import build_dataclass
-from agents.sweep import SweepConfig, load_sweep, run_sweep
+from agents.errors import UserError
+from agents.sweep import SweepConfig, load_sweep, run_sweep, trial_threads, tune_config
 
 ray = pytest.importorskip("ray", reason="the sweep extra (ray[tune]) is not installed")
 
@@ -65,7 +69,7 @@ def test_train_sweep_writes_a_row_per_trial_and_the_best_run_dir(train_sweep):
     assert [row["env_kwargs.bend_stiffness"] for row in rows] == ["1.0", "-1.0"]
     ok = rows[0]
     assert ok["status"] == "ok" and ok["error"] == "" and float(ok["K"]) == pytest.approx(10.0)
-    assert int(ok["timesteps"]) == 256 and float(ok["baseline_speed"]) > 0
+    assert int(ok["timesteps"]) == 256 and float(ok["best_gait_speed"]) > 0
     assert Path(ok["run_dir"]).is_relative_to(out)
     metrics = json.loads((Path(ok["run_dir"]) / "metrics.json").read_text())
     assert float(ok["mean_speed"]) == pytest.approx(metrics["mean_speed"])
@@ -91,7 +95,7 @@ def test_rerunning_a_finished_sweep_redoes_no_trial(train_sweep):
 
 def test_a_changed_sweep_does_not_resume_into_an_old_directory(train_sweep):
     sweep, out, _ = train_sweep
-    with pytest.raises(SystemExit, match="different sweep"):
+    with pytest.raises(UserError, match="different sweep"):
         run_sweep(build_dataclass(SweepConfig, {**TINY_TRAIN, "seeds": [1]}), out)
 
 
@@ -119,6 +123,10 @@ def test_baseline_sweep_finds_the_faster_wave(local_ray, tmp_path):
         ({"random": {"ppo.learning_rate": {"normal": [0, 1]}}}, "random.ppo.learning_rate"),
         ({"base": "configs/missing.yaml"}, "base must name an experiment YAML"),
         ({"kind": "baseline"}, "base is only for kind 'train'"),
+        ({"search": "bayes"}, "search must be one of"),
+        ({"search": "optuna", "seeds": [0, 1]}, "search 'optuna' needs one seed"),
+        ({"scheduler": "asha"}, "scheduler 'asha' stops train trials at their periodic"),
+        ({"scheduler": "hyperband"}, "scheduler must be one of"),
     ],
 )
 def test_invalid_sweep_files_are_errors_naming_the_key(tmp_path, change, message):
@@ -142,3 +150,92 @@ def test_sweep_help_lists_its_options(capsys):
     help_text = capsys.readouterr().out
     for option in ("--address", "--num-samples", "--cpus-per-trial", "--out"):
         assert option in help_text
+
+
+def listening_addresses(pids: set[int]) -> set:
+    """The local IP addresses on which the processes ``pids`` accept TCP connections."""
+    inodes = set()
+    for pid in pids:
+        for fd in Path(f"/proc/{pid}/fd").glob("*"):
+            with contextlib.suppress(OSError):
+                target = os.readlink(fd)
+                if target.startswith("socket:["):
+                    inodes.add(target[8:-1])
+    addresses = set()
+    for table, width in (("tcp", 8), ("tcp6", 32)):
+        for line in Path(f"/proc/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A" and fields[9] in inodes:  # LISTEN
+                raw = bytes.fromhex(fields[1].split(":")[0])
+                words = [raw[i : i + 4][::-1] for i in range(0, len(raw), 4)]
+                address = ipaddress.ip_address(b"".join(words)[-width // 2 :])
+                addresses.add(getattr(address, "ipv4_mapped", None) or address)
+    return addresses
+
+
+def descendants(pid: int) -> set[int]:
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError, IndexError):
+            parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            children.setdefault(parent, []).append(int(stat.parent.name))
+    found, todo = set(), [pid]
+    while todo:
+        kids = children.get(todo.pop(), [])
+        found.update(kids)
+        todo += kids
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's /proc")
+def test_the_local_ray_of_a_sweep_listens_on_127_0_0_1_only(local_ray):
+    assert ray.get_runtime_context().gcs_address.startswith("127.0.0.1:")
+    addresses = listening_addresses(descendants(os.getpid()) | {os.getpid()})
+    assert addresses and all(address.is_loopback for address in addresses), addresses
+
+
+def test_each_trial_gets_the_cores_over_the_concurrent_trials():
+    sweep = build_dataclass(SweepConfig, TINY_TRAIN)  # 2 trials, 1 cpu each
+    assert trial_threads(sweep, cluster_cpus=8) == 4
+    assert trial_threads(sweep, cluster_cpus=1) == 1
+    wide = build_dataclass(SweepConfig, {**TINY_TRAIN, "cpus_per_trial": 4})
+    assert trial_threads(wide, cluster_cpus=8) == 4
+
+
+def test_optuna_and_asha_are_configured_from_the_sweep(monkeypatch):
+    from ray.tune.schedulers import ASHAScheduler
+    from ray.tune.search.optuna import OptunaSearch
+
+    monkeypatch.chdir(REPO)
+    sweep = load_sweep(REPO / "configs/sweeps/ci_search.yaml")
+    config = tune_config(sweep, sweep_base(sweep))
+    assert isinstance(config.search_alg, OptunaSearch) and config.num_samples == 4
+    assert isinstance(config.scheduler, ASHAScheduler)
+    assert (config.metric, config.mode) == ("mean_speed", "max")
+    assert config.scheduler._time_attr == "timesteps" and config.scheduler._max_t == 1024
+    assert config.scheduler._reduction_factor == 2
+
+
+def sweep_base(sweep):
+    from agents.sweep_config import base_data
+
+    return base_data(sweep)
+
+
+@pytest.mark.slow
+def test_the_ci_search_runs_optuna_trials_that_report_every_evaluation(local_ray, tmp_path,
+                                                                       monkeypatch):  # fmt: skip
+    monkeypatch.chdir(REPO)
+    sweep = load_sweep(REPO / "configs/sweeps/ci_search.yaml")
+    summary = run_sweep(sweep, tmp_path / "ci_search")
+    rows = summary["rows"]
+    assert len(rows) == 4 and {row["status"] for row in rows} <= {"ok", "stopped"}
+    assert len({row["ppo.learning_rate"] for row in rows}) == 4  # Optuna's proposals
+    assert any(row["status"] == "ok" for row in rows) and summary["best"] is not None
+    for row in rows:  # ASHA saw each evaluation; a stopped trial ended before the last
+        progress = list(
+            csv.DictReader(open(tmp_path / "ci_search" / row["trial"] / "progress.csv"))
+        )
+        reported = [int(float(p["timesteps"])) for p in progress]
+        assert reported[0] == 256 and reported == sorted(reported)
+        assert (reported[-1] == 1024) == (row["status"] == "ok")
