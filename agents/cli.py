@@ -162,7 +162,7 @@ def add_baseline_parser(subparsers) -> None:
 
 
 def run_inchworm_baseline(args) -> None:
-    require_extra("crawl baseline", "matplotlib")
+    require_extra("matplotlib")
     from agents import baseline
 
     with user_errors("--env-kwargs"):
@@ -210,21 +210,21 @@ def add_sweep_parser(subparsers) -> None:
 
 
 def run_train(args) -> dict:
-    require_extra("crawl train", "stable_baselines3", "torch", "yaml", "matplotlib", "tqdm")
+    require_extra("stable_baselines3", "torch", "yaml", "matplotlib", "tqdm")
     from agents import train
 
     return train.main(args)
 
 
 def run_eval(args) -> dict:
-    require_extra("crawl eval", "stable_baselines3", "torch", "yaml", "matplotlib")
+    require_extra("stable_baselines3", "torch", "yaml", "matplotlib")
     from agents import evaluate
 
     return evaluate.main(args)
 
 
 def run_baseline(args) -> None:
-    require_extra("crawl baseline", "matplotlib")
+    require_extra("matplotlib")
     from agents import baseline
 
     with user_errors("--env-kwargs"):
@@ -251,14 +251,14 @@ def run_baseline(args) -> None:
 
 
 def run_sweep(args) -> None:
-    require_extra("crawl sweep", "ray", "stable_baselines3", "torch", "yaml", "matplotlib")
+    require_extra("ray", "stable_baselines3", "torch", "yaml", "matplotlib")
     from agents import sweep
 
     sweep.main(args)
 
 
 def run_paper(args) -> None:
-    require_extra(f"crawl paper {args.example}", "matplotlib")
+    require_extra("matplotlib")
     importlib.import_module(PAPER_EXAMPLES[args.example]).main(args.rest)
 
 

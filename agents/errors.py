@@ -64,12 +64,12 @@ def _yaml_errors() -> tuple[type[BaseException], ...]:
     return (yaml.YAMLError,)
 
 
-def require_extra(command: str, *modules: str) -> None:
+def require_extra(*modules: str) -> None:
     """Raise a ``UserError`` naming the extra to install if any of ``modules`` is missing."""
     for module in modules:
         if importlib.util.find_spec(module) is None:
             extra = EXTRAS[module]
             raise UserError(
-                f"{command} needs the '{extra}' extra ({module} is not installed): "
+                f"this needs the '{extra}' extra, which is not installed (no {module}): "
                 f'pip install -e ".[{extra}]"'
             )

@@ -28,10 +28,8 @@ import csv
 import dataclasses
 import functools
 import importlib.util
-import multiprocessing
 import os
 import shutil
-import signal
 import time
 from pathlib import Path
 
@@ -72,14 +70,6 @@ EVAL_FIELDS = (
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
-def worker_env(env_id: str, env_kwargs: dict) -> gym.Env:
-    """``make_env`` for a SubprocVecEnv worker, which leaves Ctrl-C to the main process
-    (that saves the checkpoint and closes the workers), so it prints no traceback."""
-    if multiprocessing.parent_process() is not None:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-    return make_env(env_id, env_kwargs)
-
-
 def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
     """``cfg.n_envs`` envs of ``env_id`` with ``env_kwargs``, monitored and seeded.
 
@@ -95,11 +85,10 @@ def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
             **cfg.env_kwargs,
         )
         venv = VecMonitor(SB3VecEnv(vector_env))
-    elif cfg.vectorization == "subprocess":
-        make = functools.partial(worker_env, cfg.env_id, cfg.env_kwargs)
-        venv = VecMonitor(SubprocVecEnv([make] * cfg.n_envs))
     else:
-        venv = VecMonitor(DummyVecEnv([lambda: make_env(cfg.env_id, cfg.env_kwargs)] * cfg.n_envs))
+        make = functools.partial(make_env, cfg.env_id, cfg.env_kwargs)
+        vec_cls = SubprocVecEnv if cfg.vectorization == "subprocess" else DummyVecEnv
+        venv = VecMonitor(vec_cls([make] * cfg.n_envs))
     venv.seed(cfg.seed)
     return venv
 

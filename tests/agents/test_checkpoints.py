@@ -144,14 +144,21 @@ def test_kill_9_at_random_moments_then_resume_always_resumes_from_the_last_check
 
 
 @pytest.mark.slow
-def test_ctrl_c_saves_a_checkpoint_and_prints_the_resume_line_last(tmp_path):
-    cfg = {**TINY, "total_timesteps": 200_000, "eval_freq": 0, "checkpoint_freq": 1024}
+@pytest.mark.parametrize("vectorization", ["native", "subprocess"])
+def test_ctrl_c_saves_a_checkpoint_and_prints_the_resume_line_last(tmp_path, vectorization):
+    cfg = {
+        **TINY,
+        "total_timesteps": 200_000,
+        "eval_freq": 0,
+        "checkpoint_freq": 1024,
+        "vectorization": vectorization,
+    }  # subprocess: the workers print nothing either
     (tmp_path / "long.yaml").write_text(yaml.safe_dump(cfg))
     process = crawl("train", str(tmp_path / "long.yaml"), "--out", str(tmp_path / "runs"),
-                    "--progress-every", "0.2")  # fmt: skip
+                    "--progress-every", "0.2", start_new_session=True)  # fmt: skip
     run_dir = Path(wait_for_line(process, "run dir: ").split(": ", 1)[1].strip())
     wait_for_line(process, "progress ")
-    process.send_signal(signal.SIGINT)
+    os.killpg(process.pid, signal.SIGINT)  # as Ctrl-C: the whole process group
     output = process.communicate(timeout=120)[0]
     assert process.returncode == 130
     assert "Traceback" not in output

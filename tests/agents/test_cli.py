@@ -150,8 +150,8 @@ def test_a_missing_sweep_file(capsys):
 def test_a_missing_extra_names_the_pip_command(argv, module, extra, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, module, None)  # as if it were not installed
     assert one_line_error(argv, capsys) == (
-        f"crawl {argv[0]}: crawl {argv[0]} needs the '{extra}' extra ({module} is not "
-        f'installed): pip install -e ".[{extra}]"'
+        f"crawl {argv[0]}: this needs the '{extra}' extra, which is not installed (no "
+        f'{module}): pip install -e ".[{extra}]"'
     )
 
 
