@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> None:
         )
         if friction == "paper":
             path = args.out / "paper_gait.png"
-            Image.fromarray(draw_worm(r["positions"], r["track"], 1.0)).save(path)
+            Image.fromarray(draw_worm(r["positions"], r["track"], 1.0).array()).save(path)
     wrote([path])
 
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from crawl_env.envs.sheet_batch import SheetBatch
 from crawl_env.envs.single import SingleBodyEnv
-from crawl_env.render.sheet import render_sheet
+from crawl_env.render.sheet import draw_sheet
 
 
 class SheetEnv(SingleBodyEnv):
@@ -133,7 +133,7 @@ class SheetEnv(SingleBodyEnv):
         if self.render_mode != "rgb_array":
             return None
         mesh, batch = self.sheet.mesh, self._batch
-        return render_sheet(
+        return draw_sheet(
             self.positions,
             mesh.triangles,
             mesh.element_band,
@@ -142,4 +142,4 @@ class SheetEnv(SingleBodyEnv):
             self.params.max_contraction,
             self.params.length,
             caption=self._caption(""),
-        )
+        ).array()

@@ -178,4 +178,4 @@ class WormEnv(SingleBodyEnv):
             np.asarray(self._track).reshape(-1, 2),
             self.params.length,
             caption=self._caption(" s"),
-        )
+        ).array()

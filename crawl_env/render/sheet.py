@@ -29,7 +29,7 @@ LEGEND = [
 ]
 
 
-def render_sheet(
+def draw_sheet(
     positions: np.ndarray,
     triangles: np.ndarray,
     element_band: np.ndarray,
@@ -40,8 +40,9 @@ def render_sheet(
     width: int = 480,
     height: int = 480,
     caption: str | None = None,
-) -> np.ndarray:
-    """The sheet as an ``(height, width, 3) uint8`` image centred on its body centroid.
+) -> Canvas:
+    """Draw the sheet centred on its body centroid; ``.array()`` of the result is the
+    ``(height, width, 3) uint8`` image (its ``texts`` can be inspected).
 
     ``positions``: ``(n_nodes, 2)`` deformed nodes; ``triangles``: ``(n_elements, 3)``;
     ``element_band``: ``(n_elements,)``; ``contraction``, ``friction``: ``(n_bands,)``.
@@ -50,34 +51,6 @@ def render_sheet(
     contact marks the substrate it grips. A legend explains the colours (no per-band
     labels, which would overlap on narrow bands); ``caption`` goes in the top-left corner.
     """
-    canvas = sheet_canvas(
-        positions,
-        triangles,
-        element_band,
-        contraction,
-        friction,
-        max_contraction,
-        length,
-        width,
-        height,
-        caption,
-    )
-    return canvas.array()
-
-
-def sheet_canvas(
-    positions,
-    triangles,
-    element_band,
-    contraction,
-    friction,
-    max_contraction,
-    length,
-    width=480,
-    height=480,
-    caption=None,
-) -> Canvas:
-    """The ``Canvas`` that ``render_sheet`` returns as an array (its texts can be inspected)."""
     canvas = Canvas(width, height, positions.mean(axis=0), span=2.0 * length)
     canvas.ground_grid(0.25 * length)
     lifted = np.asarray(friction) < LIFTED_BELOW

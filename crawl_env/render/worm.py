@@ -18,18 +18,14 @@ def draw_worm(
     width: int = 480,
     height: int = 320,
     caption: str | None = None,
-) -> np.ndarray:
-    """Render nodes ``x: (n_nodes, 2)`` and centroid ``track: (m, 2)`` as ``(H, W, 3) uint8``.
+) -> Canvas:
+    """Draw nodes ``x: (n_nodes, 2)`` and centroid ``track: (m, 2)``; ``.array()`` of the
+    result is the ``(H, W, 3) uint8`` image (its ``texts`` can be inspected).
 
     The view follows the centroid and spans two body lengths across; a ground grid every
     quarter body length stays fixed to the substrate, so the motion shows. ``caption``
     (e.g. the elapsed time and the distance travelled) goes in the top-left corner.
     """
-    return worm_canvas(x, track, length, width, height, caption).array()
-
-
-def worm_canvas(x, track, length, width=480, height=320, caption=None) -> Canvas:
-    """The ``Canvas`` that ``draw_worm`` returns as an array (its texts can be inspected)."""
     canvas = Canvas(width, height, center=x.mean(axis=0), span=2.0 * length)
     canvas.ground_grid(0.25 * length)
     canvas.polyline(track, TRACK, width=2)

@@ -20,33 +20,15 @@ import yaml
 
 from agents import runfiles
 from agents.cli import main
-from agents.config import config_from_dict, save_config
+from agents.config import config_from_dict
 from agents.train import build_model, train
+from tests.agents.helpers import TINY, new_run
 
-TINY = {
-    "env_id": "crawl_env/Worm-v0",
-    "n_envs": 2,
-    "total_timesteps": 512,
-    "eval_freq": 256,
-    "checkpoint_freq": 256,
-    "eval_episodes": 1,
-    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
-}
-GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
 ENV = {**os.environ, "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"}
 
 
-def new_run(tmp_path: Path, **changes) -> Path:
-    """A run dir with its config and a precomputed baseline (the tests skip the search)."""
-    run_dir = tmp_path / "run"
-    run_dir.mkdir()
-    save_config(config_from_dict({**TINY, **changes}), run_dir / "config.yaml")
-    (run_dir / "baseline.json").write_text(json.dumps(GAIT))
-    return run_dir
-
-
 def test_a_checkpoint_is_a_complete_set_and_the_previous_set_is_kept(tmp_path):
-    run_dir = new_run(tmp_path)
+    run_dir = new_run(tmp_path / "run")
     train(config_from_dict(TINY), run_dir, progress="none")
     sets = runfiles.checkpoint_sets(run_dir)
     assert [directory.name for directory, _ in sets] == ["checkpoint", "checkpoint.prev"]
@@ -75,7 +57,7 @@ def test_checkpoints_are_also_written_by_wall_clock(tmp_path, monkeypatch, secon
         ),
     )
     cfg = {**TINY, "checkpoint_freq": 0, "eval_freq": 0, "checkpoint_seconds": seconds}
-    train(config_from_dict(cfg), new_run(tmp_path, **cfg), progress="none")
+    train(config_from_dict(cfg), new_run(tmp_path / "run", **cfg), progress="none")
     assert written == saves
 
 
@@ -112,8 +94,7 @@ def tensorboard_steps(run_dir: Path) -> Counter:
 @pytest.mark.slow
 def test_kill_9_at_random_moments_then_resume_always_resumes_from_the_last_checkpoint(tmp_path):
     cfg = {**TINY, "total_timesteps": 4096, "checkpoint_freq": 256, "checkpoint_seconds": 0.3}
-    run_dir = new_run(tmp_path, **cfg)
-    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+    run_dir = new_run(tmp_path / "run", **cfg)
     rng = random.Random(0)
     resumed_at = []
     for attempt in range(5):
@@ -171,7 +152,7 @@ def test_ctrl_c_saves_a_checkpoint_and_prints_the_resume_line_last(tmp_path, vec
 
 
 def trained_run(tmp_path: Path) -> Path:
-    run_dir = new_run(tmp_path)
+    run_dir = new_run(tmp_path / "run")
     train(config_from_dict(TINY), run_dir, progress="none")
     return run_dir
 
@@ -219,7 +200,7 @@ def test_a_sheet_policy_in_a_worm_run_is_refused_naming_both_ids(tmp_path, capsy
     # 12 observations and 4 actions
     sheet = config_from_dict({**TINY, "env_id": "crawl_env/Sheet-v0",
                               "env_kwargs": {"n_bands": 2, "nx": 4, "ny": 4}})  # fmt: skip
-    worm = new_run(tmp_path, env_kwargs={"n_segments": 5})
+    worm = new_run(tmp_path / "run", env_kwargs={"n_segments": 5})
     model = build_model(sheet, tmp_path)
     assert model.observation_space.shape == (12,) and model.action_space.shape == (4,)
     model.save(worm / "model.zip")
@@ -237,7 +218,7 @@ def test_a_sheet_policy_in_a_worm_run_is_refused_naming_both_ids(tmp_path, capsy
 
 
 def test_a_policy_whose_spaces_differ_is_refused_even_without_an_env_id(tmp_path, capsys):
-    worm = new_run(tmp_path, env_kwargs={"n_segments": 6})
+    worm = new_run(tmp_path / "run", env_kwargs={"n_segments": 6})
     model = build_model(config_from_dict(TINY), tmp_path)  # 20 segments
     del model.crawl_env_id  # as saved before the id was recorded
     model.save(worm / "model.zip")

@@ -63,28 +63,32 @@ def test_a_missing_config_file(write, capsys):
     )
 
 
-def test_a_config_with_an_unknown_key(write, capsys):
-    path = write("bad.yaml", "n_env: 4\n")
-    assert one_line_error(["train", path], capsys) == (
-        "crawl train: bad.yaml: unknown config key 'n_env'; allowed here: checkpoint_freq, "
-        "checkpoint_seconds, env_id, env_kwargs, eval_episodes, eval_freq, n_envs, "
-        "normalize_obs, normalize_reward, ppo, seed, threads, total_timesteps, vectorization"
-    )
-
-
-def test_a_config_with_an_unknown_env_id(write, capsys):
-    path = write("bad.yaml", "env_id: crawl_env/Nope-v0\n")
-    assert one_line_error(["train", path], capsys) == (
-        "crawl train: bad.yaml: env_id 'crawl_env/Nope-v0' is not registered; known: "
-        "crawl_env/Sheet-v0, crawl_env/Worm-v0, crawl_env/WormWave-v1"
-    )
-
-
-def test_a_config_that_is_not_yaml(write, capsys):
-    path = write("bad.yaml", "ppo: [\n")
-    assert one_line_error(["train", path], capsys) == (
-        "crawl train: bad.yaml: while parsing a flow node; expected the node content, but "
-        "found '<stream end>'; in \"bad.yaml\", line 2, column 1"
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "n_env: 4\n",
+            "unknown config key 'n_env'; allowed here: checkpoint_freq, checkpoint_seconds, "
+            "env_id, env_kwargs, eval_episodes, eval_freq, n_envs, normalize_obs, "
+            "normalize_reward, ppo, seed, threads, total_timesteps, vectorization",
+        ),
+        (
+            "env_id: crawl_env/Nope-v0\n",
+            "env_id 'crawl_env/Nope-v0' is not registered; known: crawl_env/Sheet-v0, "
+            "crawl_env/Worm-v0, crawl_env/WormWave-v1",
+        ),
+        (
+            "ppo: [\n",
+            "while parsing a flow node; expected the node content, but found '<stream end>'; "
+            'in "bad.yaml", line 2, column 1',
+        ),
+        ("n_envs: four\n", "n_envs must be a number, got 'four'"),
+    ],
+    ids=["unknown-key", "unknown-env-id", "not-yaml", "wrong-type"],
+)
+def test_a_bad_config_file_names_the_file_and_the_mistake(write, capsys, text, message):
+    assert one_line_error(["train", write("bad.yaml", text)], capsys) == (
+        f"crawl train: bad.yaml: {message}"
     )
 
 

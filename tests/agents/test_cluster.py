@@ -24,6 +24,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from tests.agents.helpers import descendants
+
 pytest.importorskip("ray", reason="the sweep extra (ray[tune]) is not installed")
 
 RAY = str(Path(sys.executable).with_name("ray"))
@@ -33,20 +35,6 @@ def free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         return probe.getsockname()[1]
-
-
-def descendants(pid: int) -> set[int]:
-    children: dict[int, list[int]] = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        with contextlib.suppress(OSError, IndexError):
-            parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
-            children.setdefault(parent, []).append(int(stat.parent.name))
-    found, todo = set(), [pid]
-    while todo:
-        kids = children.get(todo.pop(), [])
-        found.update(kids)
-        todo += kids
-    return found
 
 
 def wait_until_started(log: Path, process: subprocess.Popen, seconds: float = 120) -> None:

@@ -4,24 +4,14 @@ towards the total on one."""
 from __future__ import annotations
 
 import io
-import json
 import re
 from types import SimpleNamespace
 
 from agents.config import config_from_dict
 from agents.progress import ProgressCallback, progress_line
 from agents.train import train
+from tests.agents.helpers import TINY, new_run
 
-TINY = {
-    "env_id": "crawl_env/Worm-v0",
-    "n_envs": 2,
-    "total_timesteps": 512,
-    "eval_freq": 256,
-    "checkpoint_freq": 0,
-    "eval_episodes": 1,
-    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
-}
-GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
 LINE = re.compile(
     r"progress [\d,]+/512 steps \(\d+\.\d%\) \| [\d,]+ steps/s \| elapsed \d:\d\d:\d\d \| "
     r"eta (\d:\d\d:\d\d|\?) \| last eval (-|-?\d\.\d{3} L/s) \| solver failures 0"
@@ -36,8 +26,8 @@ def test_the_progress_line_shows_steps_rate_elapsed_eta_last_evaluation_and_fail
 
 
 def test_off_a_terminal_training_prints_progress_lines_and_a_last_one_at_the_end(tmp_path, capsys):
-    (tmp_path / "baseline.json").write_text(json.dumps(GAIT))
-    train(config_from_dict(TINY), tmp_path, progress="auto", progress_every=0.05)
+    cfg = {**TINY, "checkpoint_freq": 0}
+    train(config_from_dict(cfg), new_run(tmp_path, **cfg), progress="auto", progress_every=0.05)
     lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("progress")]
     assert len(lines) >= 2 and all(LINE.fullmatch(line) for line in lines), lines
     assert lines[-1].startswith("progress 512/512 steps (100.0%)")

@@ -15,6 +15,7 @@ from agents.cli import main
 from agents.config import build_dataclass
 from agents.errors import UserError
 from agents.sweep import SweepConfig, load_sweep, run_sweep, trial_threads, tune_config
+from tests.agents.helpers import descendants
 
 ray = pytest.importorskip("ray", reason="the sweep extra (ray[tune]) is not installed")
 
@@ -171,20 +172,6 @@ def listening_addresses(pids: set[int]) -> set:
                 address = ipaddress.ip_address(b"".join(words)[-width // 2 :])
                 addresses.add(getattr(address, "ipv4_mapped", None) or address)
     return addresses
-
-
-def descendants(pid: int) -> set[int]:
-    children: dict[int, list[int]] = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        with contextlib.suppress(OSError, IndexError):
-            parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
-            children.setdefault(parent, []).append(int(stat.parent.name))
-    found, todo = set(), [pid]
-    while todo:
-        kids = children.get(todo.pop(), [])
-        found.update(kids)
-        todo += kids
-    return found
 
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's /proc")

@@ -11,24 +11,12 @@ from agents.cli import main
 from agents.config import config_from_dict
 from agents.evaluate import evaluate_policy, load_run
 from agents.train import train
-
-TINY = {
-    "env_id": "crawl_env/Worm-v0",
-    "n_envs": 2,
-    "total_timesteps": 512,
-    "eval_freq": 256,
-    "checkpoint_freq": 256,
-    "eval_episodes": 1,
-    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
-}
-# Precomputed so the tests skip the best-gait search; the format of agents.baseline.best_gait.
-GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
+from tests.agents.helpers import TINY, new_run
 
 
 @pytest.fixture
 def run_dir(tmp_path):
-    (tmp_path / "baseline.json").write_text(json.dumps(GAIT))
-    return tmp_path
+    return new_run(tmp_path)
 
 
 def eval_rows(run_dir):

@@ -9,8 +9,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from crawl_env.render.sheet import LEGEND, sheet_canvas
-from crawl_env.render.worm import draw_worm, worm_canvas
+from crawl_env.render.sheet import LEGEND, draw_sheet
+from crawl_env.render.worm import draw_worm
 
 
 def straight(shift: float) -> np.ndarray:
@@ -23,9 +23,11 @@ def test_the_ground_grid_is_fixed_to_the_substrate_so_the_view_shows_motion():
     # the view follows the body: moved by a whole grid cell the picture repeats, moved by
     # half a cell the grid slides under the body
     track = np.zeros((1, 2))
-    still = draw_worm(straight(0.0), track, 1.0)
-    assert np.array_equal(still, draw_worm(straight(0.25), track + [0.25, 0.0], 1.0))
-    assert not np.array_equal(still, draw_worm(straight(0.125), track + [0.125, 0.0], 1.0))
+    still = draw_worm(straight(0.0), track, 1.0).array()
+    moved = draw_worm(straight(0.25), track + [0.25, 0.0], 1.0).array()
+    assert np.array_equal(still, moved)
+    half = draw_worm(straight(0.125), track + [0.125, 0.0], 1.0).array()
+    assert not np.array_equal(still, half)
 
 
 def test_a_rendered_episode_is_captioned_with_elapsed_time_and_distance_travelled():
@@ -37,7 +39,7 @@ def test_a_rendered_episode_is_captioned_with_elapsed_time_and_distance_travelle
     caption = unwrapped._caption(" s")
     travelled = (unwrapped.centroid[0] - unwrapped._track[0][0]) / unwrapped.params.length
     assert caption == f"t = 0.20 s   travelled {travelled:+.3f} L"
-    canvas = worm_canvas(unwrapped.positions, np.asarray(unwrapped._track), 1.0, caption=caption)
+    canvas = draw_worm(unwrapped.positions, np.asarray(unwrapped._track), 1.0, caption=caption)
     assert caption in [text for text, _ in canvas.texts]
 
 
@@ -50,7 +52,7 @@ def test_sheet_labels_never_overlap_and_the_legend_names_every_colour(lifted):
     env = gym.make("crawl_env/Sheet-v0", render_mode="rgb_array").unwrapped
     env.reset(seed=0)
     mesh = env.sheet.mesh
-    canvas = sheet_canvas(
+    canvas = draw_sheet(
         env.positions, mesh.triangles, mesh.element_band, np.full(6, 0.05), np.array(lifted),
         0.1, 1.0, caption="t = 0.00   travelled +0.000 L",
     )  # fmt: skip
