@@ -251,7 +251,7 @@ def run_baseline(args) -> None:
 
 
 def run_sweep(args) -> None:
-    require_extra("ray", "stable_baselines3", "torch", "yaml", "matplotlib")
+    require_extra("ray", "optuna", "stable_baselines3", "torch", "yaml", "matplotlib")
     from agents import sweep
 
     sweep.main(args)
