@@ -23,19 +23,15 @@ no TensorBoard step is logged twice.
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
 import functools
 import importlib.util
-import os
 import shutil
 import time
 from pathlib import Path
 
 import gymnasium as gym
-import numba
-import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import (
@@ -57,6 +53,7 @@ from agents.config import (
 from agents.errors import UserError, user_errors
 from agents.evaluate import evaluate_policy
 from agents.progress import ProgressCallback
+from agents.threads import resolve_threads, thread_policy
 from agents.vec_env import SB3VecEnv
 
 EVAL_FIELDS = (
@@ -67,7 +64,6 @@ EVAL_FIELDS = (
     "mean_speed",
     "std_speed",
 )
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
 def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
@@ -91,36 +87,6 @@ def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
         venv = VecMonitor(vec_cls([make] * cfg.n_envs))
     venv.seed(cfg.seed)
     return venv
-
-
-def resolve_threads(threads: int) -> int:
-    """The thread count of a run: ``threads``, or with 0 every core this process may use
-    (at most NUMBA_NUM_THREADS, which numba reads from the environment)."""
-    if threads:
-        return threads
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return max(1, min(cores or 1, numba.config.NUMBA_NUM_THREADS))
-
-
-@contextlib.contextmanager
-def thread_policy(threads: int):
-    """Run the block with ``threads`` numba and torch threads, and the thread variables of
-    any subprocess it starts set to it; restore everything afterwards."""
-    saved_env = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    saved = numba.get_num_threads(), torch.get_num_threads()
-    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    torch.set_num_threads(threads)
-    os.environ.update({name: str(threads) for name in THREAD_VARIABLES})
-    try:
-        yield
-    finally:
-        numba.set_num_threads(saved[0])
-        torch.set_num_threads(saved[1])
-        for name, value in saved_env.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
 
 
 def count_solver_failures(infos) -> int:

@@ -1,7 +1,7 @@
 """Shared fixtures: the worm's converged reference solution is computed once per run.
 
 The suite runs single-threaded (numba, OpenMP, MKL; torch follows, see
-``agents.train.resolve_threads``), and so do the subprocesses it starts (RL Zoo, crawl
+``agents.threads.resolve_threads``), and so do the subprocesses it starts (RL Zoo, crawl
 train), so that it neither spins against other work on the machine nor depends on the core
 count. Set the variables yourself to test with more threads.
 """

@@ -13,7 +13,7 @@ import torch
 import yaml
 
 from agents.cli import main
-from agents.train import THREAD_VARIABLES, resolve_threads, thread_policy
+from agents.threads import THREAD_VARIABLES, resolve_threads, thread_policy
 
 
 def test_a_thread_count_applies_to_numba_torch_and_subprocesses_then_is_restored():
