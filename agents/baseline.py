@@ -4,7 +4,7 @@
 * Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
   timing (steps per half cycle) and the rear/front split searched.
 
-``best_for`` / ``speed_for`` / ``describe`` pick the family from the env id.
+``best_for`` / ``speed_for`` pick the family from the env id's body (``crawl_env.body_of``).
 
 
 The amplitude is ``max_moment`` (the largest moment an action can ask for). The default grid
@@ -23,7 +23,9 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from agents.gaits import rollout_wave
+from agents.gaits import rollout_inchworm, rollout_wave
+from agents.runfiles import write_json
+from crawl_env import body_of
 
 INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
 
@@ -104,14 +106,8 @@ def speed_over(gait: dict, seconds: float, env_kwargs: dict | None = None) -> fl
     return rollout_wave(amplitude, gait["omega"], gait["k"], seconds, env_kwargs)["speed"]
 
 
-def is_sheet(env_id: str) -> bool:
-    return gym.spec(env_id).entry_point.endswith(":SheetEnv")
-
-
 def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list[dict]:
     """Every inchworm timing in ``INCHWORM_STEPS``^2 and rear/front split; speed rows."""
-    from agents.example1 import rollout_inchworm
-
     env_kwargs = env_kwargs or {}
     n_steps, n_bands = sheet_steps(seconds, env_kwargs)
     rows = []
@@ -133,7 +129,7 @@ def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
 
 def best_for(env_id: str, env_kwargs: dict) -> dict:
     """The best open-loop gait of the env's family (a few seconds of rollouts)."""
-    if is_sheet(env_id):
+    if body_of(env_id) == "sheet":
         rows = inchworm_grid(env_kwargs)
         return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
     return {"kind": "worm-wave", **best_gait(env_kwargs)}
@@ -141,9 +137,7 @@ def best_for(env_id: str, env_kwargs: dict) -> dict:
 
 def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
     """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
-    if is_sheet(env_id):
-        from agents.example1 import rollout_inchworm
-
+    if body_of(env_id) == "sheet":
         n_steps, _ = sheet_steps(seconds, env_kwargs)
         return rollout_inchworm(
             n_steps,
@@ -156,13 +150,44 @@ def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> floa
 
 
 def describe(gait: dict) -> str:
-    """One line naming the gait, for ``crawl eval``."""
+    """The gait's family and parameters, e.g. ``wave omega=31.42 rad/s, k=9.16 rad/L``."""
     if gait.get("kind") == "sheet-inchworm":
         return (
             f"inchworm: contract {gait['contract_steps']}, relax {gait['relax_steps']} "
             f"steps, rear {gait['rear_bands']} bands lifted"
         )
-    return f"best wave: omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
+    return f"wave omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
+
+
+GAIT_PARAMETERS = ("kind", "omega", "k", "contract_steps", "relax_steps", "rear_bands")
+
+
+def units(env_id: str) -> tuple[str, str]:
+    """``(speed unit, time unit)``: ``L/s`` and ``s`` for the worm; for the sheet, whose time
+    unit is its viscous time ``mu L^2 / E``, ``L per unit time`` and ``time units``."""
+    return ("L/s", "s") if body_of(env_id) == "worm" else ("L per unit time", "time units")
+
+
+def best_gait_over(run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float) -> dict:
+    """The best open-loop gait of the env (``baseline.json`` of the run dir, computed if
+    missing) and its speed over ``seconds``, the evaluation's duration: the one record of
+    "the best gait" in ``metrics.json``, ``eval.json`` and the printouts, as
+    ``best_gait`` (its parameters), ``best_gait_speed`` and ``best_gait_seconds``."""
+    gait = load_or_compute_best(run_dir, env_id, env_kwargs)
+    return {
+        "best_gait": {key: gait[key] for key in GAIT_PARAMETERS if key in gait},
+        "best_gait_speed": speed_for(env_id, gait, seconds, env_kwargs),
+        "best_gait_seconds": seconds,
+    }
+
+
+def describe_best(summary: dict, env_id: str) -> str:
+    """``best gait   0.9776 L/s over 50 s (wave omega=..., k=...)`` from ``best_gait_over``."""
+    speed_unit, time_unit = units(env_id)
+    return (
+        f"best gait   {summary['best_gait_speed']:.4f} {speed_unit} over "
+        f"{summary['best_gait_seconds']:g} {time_unit} ({describe(summary['best_gait'])})"
+    )
 
 
 def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) -> dict:
@@ -172,7 +197,7 @@ def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) ->
         return json.loads(path.read_text())
     gait = best_for(env_id, env_kwargs)
     if path is not None:
-        path.write_text(json.dumps(gait, indent=2))
+        write_json(path, gait)
     return gait
 
 

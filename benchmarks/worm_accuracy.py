@@ -21,20 +21,16 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from crawl_env.physics.wave import held_wave  # noqa: E402
 from crawl_env.physics.worm import WormParams, step, straight_positions  # noqa: E402
-from tests.conftest import (  # noqa: E402
-    BEST_GRID_WAVE,
-    PAPER_GAIT,
-    gait_moments,
-    reference_trajectory,
-)
+from tests.conftest import BEST_GRID_WAVE, PAPER_GAIT, reference_trajectory  # noqa: E402
 
 
 def run_gait(params: WormParams, seconds: float, gait: dict) -> tuple[np.ndarray, int]:
     x = straight_positions(params)[None]
     iterations = 0
     for k in range(int(round(seconds / params.dt))):
-        x, stats = step(params, x, gait_moments(params, k, **gait)[None])
+        x, stats = step(params, x, held_wave(params, k, **gait)[None])
         iterations += int(stats[0, 0])
     return x[0], iterations
 

@@ -1,16 +1,26 @@
-"""Shared fixtures: the worm's converged reference solution is computed once per run."""
+"""Shared fixtures: the worm's converged reference solution is computed once per run.
+
+The suite runs single-threaded (numba, OpenMP, MKL; torch follows, see
+``agents.threads.resolve_threads``), and so do the subprocesses it starts (RL Zoo, crawl
+train), so that it neither spins against other work on the machine nor depends on the core
+count. Set the variables yourself to test with more threads.
+"""
 
 from __future__ import annotations
 
 import os
 
-import numpy as np
-import pytest
-from hypothesis import settings
-from scipy.integrate import solve_ivp
+for _name in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")  # before numba is imported below
 
-from crawl_env.physics.worm import WormParams, straight_positions
-from crawl_env.physics.worm_forces import CHORD_MIN, internal_forces
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+from crawl_env.physics.wave import held_wave  # noqa: E402
+from crawl_env.physics.worm import WormParams, straight_positions  # noqa: E402
+from crawl_env.physics.worm_forces import CHORD_MIN, internal_forces  # noqa: E402
 
 # CI replays the same hypothesis examples every run; locally each run explores new ones.
 settings.register_profile("ci", derandomize=True, print_blob=True)
@@ -21,12 +31,6 @@ PAPER_GAIT = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
 # The best wave of ``agents.baseline.best_gait``'s grid at the defaults (0.98 L/s): moments
 # that flip sign every two control steps, the hardest gait for the time stepping.
 BEST_GRID_WAVE = {"amplitude": 1.0, "omega": 10.0 * np.pi, "k": 9.163}
-
-
-def gait_moments(params: WormParams, step: int, amplitude: float, omega: float, k: float):
-    """The paper's wave sampled at the middle of control interval ``step``: ``(n - 1,)``."""
-    t = (step + 0.5) * params.dt
-    return amplitude * np.sin(omega * t - k * params.arc_length[1:-1])
 
 
 def _velocity(params: WormParams, moments: np.ndarray):
@@ -58,7 +62,7 @@ def reference_trajectory(
     x = straight_positions(params).ravel()
     for step in range(int(round(seconds / params.dt))):
         moments = np.zeros(params.n_nodes)
-        moments[1:-1] = gait_moments(params, step, **gait)
+        moments[1:-1] = held_wave(params, step, **gait)
         sol = solve_ivp(
             _velocity(params, moments),
             (0.0, params.dt),

@@ -11,24 +11,12 @@ from agents.cli import main
 from agents.config import config_from_dict
 from agents.evaluate import evaluate_policy, load_run
 from agents.train import train
-
-TINY = {
-    "env_id": "crawl_env/Worm-v0",
-    "n_envs": 2,
-    "total_timesteps": 512,
-    "eval_freq": 256,
-    "checkpoint_freq": 256,
-    "eval_episodes": 1,
-    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "net_arch": [16]},
-}
-# Precomputed so the tests skip the best-gait search; the format of agents.baseline.best_gait.
-GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
+from tests.agents.helpers import TINY, new_run
 
 
 @pytest.fixture
 def run_dir(tmp_path):
-    (tmp_path / "baseline.json").write_text(json.dumps(GAIT))
-    return tmp_path
+    return new_run(tmp_path)
 
 
 def eval_rows(run_dir):
@@ -36,10 +24,11 @@ def eval_rows(run_dir):
 
 
 def test_trained_model_saves_reloads_and_evaluates(run_dir):
-    metrics = train(config_from_dict(TINY), run_dir, progress_bar=False)
+    metrics = train(config_from_dict(TINY), run_dir, progress="none")
     assert metrics["timesteps"] == 512
     for name in ("config.yaml", "model.zip", "vecnormalize.pkl", "metrics.json"):
         assert (run_dir / name).exists(), name
+    assert metrics["best_gait_seconds"] == metrics["episode_seconds"] == 50.0
     model, obs_normalizer, cfg, _ = load_run(run_dir)
     summary = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.seed + 10_000)
     assert summary["summary"]["mean_speed"] == pytest.approx(metrics["mean_speed"])
@@ -47,7 +36,7 @@ def test_trained_model_saves_reloads_and_evaluates(run_dir):
 
 
 def test_resume_continues_the_timestep_count(run_dir):
-    first = train(config_from_dict(TINY), run_dir, progress_bar=False)
+    first = train(config_from_dict(TINY), run_dir, progress="none")
     main(["train", "--resume", str(run_dir), "--timesteps", "1024", "--no-progress"])
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert metrics["timesteps"] == 1024
@@ -57,14 +46,14 @@ def test_resume_continues_the_timestep_count(run_dir):
 
 
 def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
-    train(config_from_dict(TINY), run_dir, progress_bar=False)
+    train(config_from_dict(TINY), run_dir, progress="none")
     main(["eval", str(run_dir / "model.zip"), "--episodes", "1", "--verify", "--json"])
     summary = json.loads(capsys.readouterr().out)
     # a 512-step policy barely moves, so its relative change says little; the baseline gait
     # crawls about 1 L/s, and the refinement must move it by less than 5%
     assert 0.0 <= summary["verify_relative_change"] < float("inf")
-    assert summary["verify_baseline_relative_change"] < 0.05
-    assert summary["baseline_gait"] == GAIT  # read from the run dir, not recomputed
+    assert summary["verify_best_gait_relative_change"] < 0.05
+    assert summary["best_gait"] == {"omega": 31.4, "k": 9.2}  # read from the run dir
     assert (run_dir / "eval_track.png").exists()
     assert (run_dir / "eval_actions.png").stat().st_size > 0
 
@@ -74,7 +63,7 @@ def test_a_trained_policy_returns_zero_under_isotropic_friction(run_dir):
     worm, but under isotropic friction its return is zero to round-off."""
     import dataclasses
 
-    train(config_from_dict(TINY), run_dir, progress_bar=False)
+    train(config_from_dict(TINY), run_dir, progress="none")
     model, obs_normalizer, cfg, _ = load_run(run_dir)
     iso = dataclasses.replace(cfg, env_kwargs={**cfg.env_kwargs, "friction": "isotropic"})
     paper = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=1)["summary"]

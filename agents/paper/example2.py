@@ -1,6 +1,6 @@
 """The paper's Example 2 figure: worm displacement against wave frequency and wave number.
 
-    python -m agents.example2 --out out/example2
+    python -m agents.paper.example2 --out out/example2   # or: crawl paper example2
 
 Sweeps ``omega`` at ``k = 2 pi`` and ``k`` at ``omega = 2 pi`` of the travelling wave
 ``M_i = sin(omega t - k s_i)`` on the default Worm-v0 (``mu_n = 10 mu_t = 1``) and writes
@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 
 from agents.gaits import rollout_wave
+from agents.runfiles import wrote
 
 OMEGAS = tuple(math.pi * w for w in (0.25, 0.5, 1, 2, 3, 4, 6, 8, 10, 12, 16))
 WAVE_NUMBERS = tuple(math.pi * k for k in (0.25, 0.5, 1, 1.5, 2, 2.5, 3, 4, 6, 8))
@@ -76,9 +77,10 @@ def main(argv: list[str] | None = None) -> None:
     plot(rows, args.out / "example2.png")
     best = max(rows, key=lambda r: r["displacement"])
     print(
-        f"wrote {args.out}/example2.csv and example2.png; best of the sweeps: "
-        f"omega={best['omega']:.3g}, k={best['k']:.3g}, {best['speed']:.3f} L/s"
+        f"best of the sweeps: omega={best['omega']:.3g}, k={best['k']:.3g}, "
+        f"{best['speed']:.3f} L/s over {args.seconds:g} s"
     )
+    wrote([args.out / "example2.csv", args.out / "example2.png"])
 
 
 if __name__ == "__main__":
