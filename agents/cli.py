@@ -109,6 +109,11 @@ def add_eval_parser(subparsers) -> None:
         help="replay the first episode's "
         "actions with 4x substeps and newton_tol/100; report the change",
     )
+    parser.add_argument(
+        "--no-optimum",
+        action="store_true",
+        help="skip the comparison with the optimal periodic gait (computed once per worm)",
+    )
     parser.set_defaults(command=run_eval)
 
 

@@ -263,6 +263,13 @@ def main(args) -> dict:
         baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"])
     )
     summary["speed_ratio"] = summary["mean_speed"] / summary["best_gait_speed"]
+    if body_of(cfg.env_id) == "worm" and not getattr(args, "no_optimum", False):
+        from agents.optimize import optimum_over
+
+        summary.update(
+            optimum_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"])
+        )
+        summary["optimum_ratio"] = summary["mean_speed"] / summary["optimum_speed"]
     first = result["episodes"][0]
     if args.verify:
         summary.update(verify(first, cfg, summary))
@@ -313,6 +320,12 @@ def print_summary(summary: dict) -> None:
     )
     print(f"  {baseline.describe_best(summary, env_id)}")
     print(f"  ratio       {summary['speed_ratio']:.3f}")
+    if "optimum_ratio" in summary:
+        print(
+            f"  optimum     {summary['optimum_speed']:.4f} {speed_unit} over {seconds} (the "
+            f"optimal periodic gait, period {summary['optimum_gait']['period']} steps): the "
+            f"policy reaches {summary['optimum_ratio']:.1%} of it"
+        )
     print(f"  solver      {summary['solver_failures']} failed steps (each ends its episode)")
     if "verify_relative_change" in summary:
         change = summary["verify_relative_change"]

@@ -402,3 +402,65 @@ def main_episode(args) -> dict:
     )
     print(f"wrote {out}/worm_episode.json, worm_episode_gait.png, worm_episode_history.png")
     return result
+
+
+# kwargs that change how actions become moments, not the worm: the optimum in moment space
+# is the same for them (and bounds the wave mode's policies too)
+ACTION_ONLY_KWARGS = ("action_mode", "omega_max", "k_max", "wave_time_constant")
+
+
+def cache_dir() -> Path:
+    """Where optima are kept across run dirs: ``$XDG_CACHE_HOME/crawl-env/optimum``."""
+    import os
+
+    root = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(root) / "crawl-env" / "optimum"
+
+
+def worm_key(env_kwargs: dict) -> dict:
+    """The kwargs that define the worm and its moments (see ``ACTION_ONLY_KWARGS``)."""
+    return {k: v for k, v in sorted(env_kwargs.items()) if k not in ACTION_ONLY_KWARGS}
+
+
+def cache_path(env_kwargs: dict) -> Path:
+    """The user-cache file of the optimum of the worm that ``env_kwargs`` configure."""
+    import hashlib
+
+    text = json.dumps(worm_key(env_kwargs), sort_keys=True)
+    return cache_dir() / f"{hashlib.sha1(text.encode()).hexdigest()[:16]}.json"
+
+
+def load_or_compute_optimum(run_dir: Path | None, env_id: str, env_kwargs: dict,
+                            log=print) -> dict:  # fmt: skip
+    """The periodic optimum of the env's worm: ``run_dir/optimum.json`` when it is this
+    worm's, else the user cache (keyed by the worm's kwargs), else computed (about a minute
+    on 2 cores) and stored in both."""
+    key = worm_key(env_kwargs)
+    cached = cache_path(env_kwargs)
+    local = run_dir / "optimum.json" if run_dir is not None else None
+    for path in (local, cached):
+        if path is not None and path.exists():
+            record = json.loads(path.read_text())
+            if worm_key(record.get("env_kwargs", {})) == key:
+                break
+    else:
+        log("computing the optimal periodic gait of this worm (once per worm; about a minute)")
+        record = periodic_optimum("crawl_env/Worm-v0", key, log=lambda *_: None)
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        cached.write_text(json.dumps(record, indent=2))
+    if local is not None and not local.exists():
+        local.write_text(json.dumps(record, indent=2))
+    return record
+
+
+def optimum_over(run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float,
+                 log=print) -> dict:  # fmt: skip
+    """The optimal periodic gait's speed over ``seconds`` from the straight start, as
+    ``crawl eval`` reports it: ``optimum_gait`` (period), ``optimum_speed``."""
+    record = load_or_compute_optimum(run_dir, env_id, env_kwargs, log)
+    speed = record["speed"]
+    if abs(seconds - record["seconds"]) > 1e-9:
+        params, _, _ = worm_setup("crawl_env/Worm-v0", worm_key(env_kwargs))
+        steps = int(round(seconds / params.dt))
+        speed = speed_of(params, tile(np.asarray(record["theta"]), steps))
+    return {"optimum_gait": {"period": record["period"]}, "optimum_speed": speed}

@@ -12,6 +12,9 @@ import os
 
 for _name in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")  # before numba is imported below
+# caches written by the commands under test (the optimal gait of a worm) go to a directory
+# of this run, not to the user's
+os.environ["XDG_CACHE_HOME"] = __import__("tempfile").mkdtemp(prefix="crawl-env-test-cache-")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402

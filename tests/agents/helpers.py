@@ -19,13 +19,22 @@ TINY = {  # PPO on Worm-v0 in a few seconds
 }
 # Precomputed so the tests skip the best-gait search; the format of agents.baseline.best_gait.
 GAIT = {"omega": 31.4, "k": 9.2, "speed": 1.0, "displacement": 6.0, "seconds": 6.0}
+# ... and the optimiser's (agents.optimize.periodic_optimum) for TINY's worm
+OPTIMUM = {"kind": "worm-periodic", "env_kwargs": {}, "period": 4, "speed": 1.6,
+           "seconds": 50.0, "theta": [[0.0] * 19] * 4}  # fmt: skip
+
+
+def write_baselines(directory: Path) -> None:
+    """The run dir's precomputed best gait and optimum (``baseline.json``, ``optimum.json``)."""
+    (directory / "baseline.json").write_text(json.dumps(GAIT))
+    (directory / "optimum.json").write_text(json.dumps(OPTIMUM))
 
 
 def new_run(directory: Path, **changes) -> Path:
     """``directory`` as a run dir of ``TINY`` (with ``changes``): its config and baseline."""
     directory.mkdir(parents=True, exist_ok=True)
     save_config(config_from_dict({**TINY, **changes}), directory / "config.yaml")
-    (directory / "baseline.json").write_text(json.dumps(GAIT))
+    write_baselines(directory)
     return directory
 
 

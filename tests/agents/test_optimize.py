@@ -63,3 +63,36 @@ def test_optimize_command_writes_the_gait_and_verifies_it(tmp_path, capsys):
     for name in ("worm_periodic_gait.png", "worm_periodic_history.png"):
         assert (tmp_path / name).stat().st_size > 0
     assert "worm_periodic.json" in capsys.readouterr().out
+
+
+def test_eval_reports_the_policy_against_the_optimal_gait(tmp_path, capsys):
+    """``crawl eval`` reads the run dir's optimum and reports the policy's share of it."""
+    from agents.config import config_from_dict
+    from agents.train import train
+    from tests.agents.helpers import OPTIMUM, TINY, new_run
+
+    run_dir = new_run(tmp_path / "run")
+    train(config_from_dict(TINY), run_dir, progress="none")
+    main(["eval", str(run_dir), "--episodes", "1"])
+    out = capsys.readouterr().out
+    summary = json.loads((run_dir / "eval.json").read_text())
+    assert summary["optimum_speed"] == OPTIMUM["speed"]  # over the same 50 s: read, not rerun
+    assert summary["optimum_ratio"] == pytest.approx(summary["mean_speed"] / OPTIMUM["speed"])
+    assert "of it" in out and "optimal periodic gait, period 4 steps" in out
+
+
+def test_the_optimum_is_cached_per_worm_across_run_dirs(tmp_path, monkeypatch):
+    """A run dir without ``optimum.json`` takes the cached optimum of the same worm (the wave
+    mode's action keywords do not change the worm) and keeps a copy."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    record = {"env_kwargs": {"friction": "agar"}, "period": 6, "speed": 2.5, "seconds": 50.0,
+              "theta": [[0.0] * 19] * 6}  # fmt: skip
+    path = optimize.cache_path({"friction": "agar"})
+    path.parent.mkdir(parents=True)
+    path.write_text(json.dumps(record))
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    kwargs = {"friction": "agar", "action_mode": "wave", "wave_time_constant": 0.2}
+    found = optimize.optimum_over(run_dir, "crawl_env/WormWave-v1", kwargs, 50.0)
+    assert found == {"optimum_gait": {"period": 6}, "optimum_speed": 2.5}
+    assert json.loads((run_dir / "optimum.json").read_text())["period"] == 6
