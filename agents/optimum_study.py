@@ -32,8 +32,10 @@ PERIODS = (2, 4, 6, 8)
 def wave_speed(theta: np.ndarray, dt: float, arc: np.ndarray) -> float:
     """Phase speed ``omega / k`` (L/s) of the fundamental of a periodic gait ``theta: (P,
     n - 1)``: the phase of each node's first temporal harmonic, fitted linearly along the
-    body (``k > 0``: travelling head to tail)."""
+    body (``k > 0``: travelling head to tail); NaN for a period of 2 steps."""
     period = len(theta)
+    if period <= 2:  # at the Nyquist rate a pattern has no direction of travel
+        return math.nan
     omega = 2.0 * math.pi / (period * dt)
     phases = np.exp(-2j * math.pi * np.arange(period) / period) @ theta
     # theta ~ A sin(omega t - k s): its projection on exp(-i omega t) has phase const - k s
