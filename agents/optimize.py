@@ -227,25 +227,27 @@ def periodic_search(
     return best
 
 
-def plot_gait(moments: np.ndarray, max_moment: float, dt: float, path: Path, title: str) -> None:
-    """Kymograph of ``moments: (steps, n - 1)``: time across, head at the top."""
+def plot_gait(panels: list[tuple[str, np.ndarray]], max_moment: float, dt: float,
+              path: Path) -> None:  # fmt: skip
+    """Kymographs side by side, one per ``(title, moments: (steps, n - 1))``: time across,
+    the head at the top."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import MaxNLocator
 
-    fig, ax = plt.subplots(figsize=(8, 4))
-    image = ax.imshow(moments.T, aspect="auto", cmap="coolwarm", vmin=-max_moment,
-                      vmax=max_moment, origin="upper", interpolation="nearest",
-                      extent=(0, len(moments) * dt, moments.shape[1] + 0.5, 0.5))  # fmt: skip
-    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("t (s), the last control steps")
-    ax.set_ylabel("interior node (head at the top)")
-    ax.set_title(title)
-    fig.colorbar(image, ax=ax, label="bending moment")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 4), squeeze=False)
+    for ax, (title, moments) in zip(axes[0], panels, strict=True):
+        image = ax.imshow(moments.T, aspect="auto", cmap="coolwarm", vmin=-max_moment,
+                          vmax=max_moment, origin="upper", interpolation="nearest",
+                          extent=(0, len(moments) * dt, moments.shape[1] + 0.5, 0.5))  # fmt: skip
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel(f"t (s), the last {len(moments)} control steps")
+        ax.set_ylabel("interior node (head at the top)")
+        ax.set_title(title)
+    fig.colorbar(image, ax=axes[0].tolist(), label="bending moment")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -275,10 +277,15 @@ def episode_report(params: WormParams, moments: np.ndarray) -> dict:
 
 
 def write_result(out: Path, name: str, result: dict, moments: np.ndarray, max_moment: float,
-                 params: WormParams, title: str) -> dict:  # fmt: skip
-    """``name.json``, ``name_gait.png`` (the last 2 s) and ``name_history.png`` in ``out``."""
+                 params: WormParams, title: str, policy=None) -> dict:  # fmt: skip
+    """``name.json``, ``name_gait.png`` (the last 2 s; beside the policy's when its actions
+    are given) and ``name_history.png`` in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
-    plot_gait(moments[-40:], max_moment, params.dt, out / f"{name}_gait.png", title)
+    panels = [(title, moments[-40:])]
+    if policy is not None:
+        speed = speed_of(params, max_moment * policy)
+        panels.append((f"the policy (open loop): {speed:.3f} L/s", max_moment * policy[-40:]))
+    plot_gait(panels, max_moment, params.dt, out / f"{name}_gait.png")
     plot_history(result["history"], out / f"{name}_history.png", f"{title}: convergence")
     (out / f"{name}.json").write_text(json.dumps(result, indent=2))
     return result
@@ -346,12 +353,13 @@ def main_periodic(args) -> dict:
     env_id, env_kwargs = env_of(args)
     params, max_moment, steps = worm_setup(env_id, env_kwargs)
     print(f"{env_id} {env_kwargs or ''}: periodic gaits of {list(args.periods)} steps")
-    result = periodic_optimum(env_id, env_kwargs, policy_actions(args.run), args.periods,
-                              args.random_starts, args.seed, args.maxiter)  # fmt: skip
+    policy = policy_actions(args.run)
+    result = periodic_optimum(env_id, env_kwargs, policy, args.periods, args.random_starts,
+                              args.seed, args.maxiter)  # fmt: skip
     out = Path(args.out)
     moments = tile(np.asarray(result["theta"]), steps)
     title = f"optimal periodic gait: {result['speed']:.3f} L/s, period {result['period']}"
-    write_result(out, "worm_periodic", result, moments, max_moment, params, title)
+    write_result(out, "worm_periodic", result, moments, max_moment, params, title, policy)
     print(
         f"best: period {result['period']} (from {result['start']}), {result['speed']:.4f} L/s "
         f"over {result['seconds']:g} s from the straight start; verify (4x substeps): "
