@@ -53,6 +53,8 @@ from crawl_env.physics.sheet_mesh import (
 )
 
 FRICTION_FLOOR = 1e-3  # smallest friction multiplier the solver uses, relative to mu
+KINEMATICS = ("linear", "finite")  # small strain (this module) or finite strain (sheet_finite)
+CONTRACTIONS = ("isotropic", "isochoric")  # F_c = (1 - eps) I or diag(1 - eps, 1 / (1 - eps))
 
 
 def _two_per_row(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
@@ -107,6 +109,12 @@ class SheetParams:
         max_contraction: eigenstrain of a fully contracted band, in ``[0, 1)``.
         min_friction: friction multiplier of a fully lifted band, in ``[0, 1]`` (the solver
             still floors it at ``FRICTION_FLOOR``).
+        kinematics: ``"linear"`` (small strain, :class:`Sheet`) or ``"finite"`` (neo-Hookean,
+            friction over the current area, :class:`~crawl_env.physics.sheet_finite.FiniteSheet`).
+        contraction: ``"isotropic"`` or, with finite kinematics only, ``"isochoric"``
+            (area-preserving, shortening along x).
+        newton_tol: finite kinematics only: the Newton iteration stops once its estimated
+            position error is below ``newton_tol * length`` (in ``[1e-15, 1e-3]``).
     """
 
     nx: int = 12
@@ -119,6 +127,9 @@ class SheetParams:
     dt: float = 0.05
     max_contraction: float = 0.1
     min_friction: float = 0.0
+    kinematics: str = "linear"
+    contraction: str = "isotropic"
+    newton_tol: float = 1e-9
 
     def __post_init__(self) -> None:
         check_int("nx", self.nx, 1)
@@ -133,6 +144,12 @@ class SheetParams:
         check_positive("dt", self.dt)
         check_real("max_contraction", self.max_contraction, low=0.0, high=1.0, high_open=True)
         check_real("min_friction", self.min_friction, low=0.0, high=1.0)
+        for name, choices in (("kinematics", KINEMATICS), ("contraction", CONTRACTIONS)):
+            if getattr(self, name) not in choices:
+                raise ValueError(f"{name} must be one of {choices}, got {getattr(self, name)!r}")
+        if self.contraction == "isochoric" and self.kinematics != "finite":
+            raise ValueError("contraction='isochoric' needs kinematics='finite'")
+        check_real("newton_tol", self.newton_tol, low=1e-15, high=1e-3)
 
     @property
     def viscous_time(self) -> float:
@@ -154,9 +171,17 @@ class Sheet:
 
     Everything is built once from ``params``; the only mutable state is the cache of the
     last Cholesky factor (keyed on the friction multipliers), which never changes results.
+    ``build_sheet`` picks this class or the finite-strain subclass from ``params.kinematics``.
     """
 
+    kinematics = "linear"
+
     def __init__(self, params: SheetParams):
+        if params.kinematics != self.kinematics:
+            raise ValueError(
+                f"{type(self).__name__} is the {self.kinematics} sheet, got kinematics="
+                f"{params.kinematics!r}; use crawl_env.physics.sheet_finite.build_sheet(params)"
+            )
         self.params = params
         p = params
         self.mesh = structured_mesh(p.nx, p.ny, p.length, p.n_bands)

@@ -139,3 +139,87 @@ def implicit_step(
                 scatter_value[i, 0] * work[scatter_index[i, 0]]
                 + scatter_value[i, 1] * work[scatter_index[i, 1]]
             )
+
+
+@numba.njit(cache=True)
+def lu_factor_band(band: np.ndarray, p: int, pivots: np.ndarray) -> bool:
+    """LU-factor in place, with partial pivoting, a matrix of ``p`` sub-/super-diagonals.
+
+    Column storage with room for the fill-in of row interchanges (LAPACK's ``gbtrf``
+    layout, transposed): ``band[j, 2 p + i - j] = M[i, j]``, shape ``(n, 3 p + 1)``,
+    zero outside the band. ``pivots`` ``(n,)`` receives the row interchanges. Returns False
+    if a pivot column is zero or not finite.
+    """
+    n = band.shape[0]
+    base = 2 * p
+    for k in range(n):
+        last = min(n - 1, k + p)
+        pivot = k
+        best = abs(band[k, base])
+        for i in range(k + 1, last + 1):
+            value = abs(band[k, base + i - k])
+            if value > best:
+                best, pivot = value, i
+        if not (best > 0.0 and np.isfinite(best)):
+            return False
+        pivots[k] = pivot
+        end = min(n - 1, k + 2 * p)
+        if pivot != k:
+            for j in range(k, end + 1):
+                top, low = base + k - j, base + pivot - j
+                band[j, top], band[j, low] = band[j, low], band[j, top]
+        inverse = 1.0 / band[k, base]
+        for i in range(k + 1, last + 1):
+            band[k, base + i - k] *= inverse
+        for j in range(k + 1, end + 1):
+            lead = band[j, base + k - j]
+            if lead != 0.0:
+                for i in range(k + 1, last + 1):
+                    band[j, base + i - j] -= band[k, base + i - k] * lead
+    return True
+
+
+@numba.njit(cache=True)
+def lu_solve_band(band: np.ndarray, p: int, pivots: np.ndarray, y: np.ndarray) -> None:
+    """Overwrite ``y`` ``(n,)`` with ``M^-1 y`` from the factors of :func:`lu_factor_band`."""
+    n = band.shape[0]
+    base = 2 * p
+    for k in range(n):
+        pivot = pivots[k]
+        if pivot != k:
+            y[k], y[pivot] = y[pivot], y[k]
+        value = y[k]
+        for i in range(k + 1, min(n - 1, k + p) + 1):
+            y[i] -= band[k, base + i - k] * value
+    for j in range(n - 1, -1, -1):
+        value = y[j] / band[j, base]
+        y[j] = value
+        for i in range(max(0, j - 2 * p), j):
+            y[i] -= band[j, base + i - j] * value
+
+
+@numba.njit(cache=True, fastmath=True)
+def solve_two_blocks(factor: np.ndarray, y: np.ndarray) -> None:
+    """Overwrite ``y`` ``(n + p,)`` with ``(L L^T)^-1 y`` for a factor of two equal blocks.
+
+    ``factor`` as from :func:`factor_shifted`, of a matrix whose first and second halves do
+    not couple (the mirror basis's two parities, even ``ny``). A triangular solve is a chain
+    of dependent steps; the two halves' chains run side by side here, which hides their
+    latency. The entries coupling the halves are zero, so the updates that reach across
+    change nothing; each row's arithmetic is that of :func:`forward_substitute` and
+    :func:`back_substitute`.
+    """
+    width = factor.shape[1]
+    half = (y.shape[0] - width + 1) // 2
+    for j in range(half):
+        for row in (j, j + half):
+            value = y[row] * factor[row, 0]
+            y[row] = value
+            for k in range(1, width):
+                y[row + k] -= factor[row, k] * value
+    for j in range(half - 1, -1, -1):
+        for row in (j + half, j):
+            acc = y[row]
+            for k in range(1, width):
+                acc -= factor[row, k] * y[row + k]
+            y[row] = acc * factor[row, 0]

@@ -104,6 +104,18 @@ def plane_stress_elasticity(youngs_modulus: float, poisson_ratio: float) -> np.n
     )
 
 
+def plane_stress_lame(youngs_modulus: float, poisson_ratio: float) -> tuple[float, float]:
+    """2-D Lame constants ``(mu, lambda)`` of plane stress: ``C = lambda I x I + 2 mu I4``.
+
+    ``mu = E / (2 (1 + nu))``, ``lambda = E nu / (1 - nu^2)``; they give the matrix of
+    ``plane_stress_elasticity``. The 2-D bulk modulus ``lambda + mu = E / (2 (1 - nu))``
+    stays finite as ``nu -> 1/2``: a plane-stress sheet of incompressible material still
+    changes its area (it thins).
+    """
+    nu = poisson_ratio
+    return youngs_modulus / (2.0 * (1.0 + nu)), youngs_modulus * nu / (1.0 - nu**2)
+
+
 def stiffness_matrix(mesh: SheetMesh, elasticity: np.ndarray) -> sp.csr_matrix:
     """``(n_dofs, n_dofs)`` sparse stiffness ``K = sum_e A_e B_e^T C B_e``, symmetric PSD."""
     strain = strain_operators(mesh)

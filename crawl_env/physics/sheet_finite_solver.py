@@ -1,0 +1,449 @@
+"""The implicit step of the finite-strain sheet: backward Euler solved by Newton (numba).
+
+One step of length ``dt`` from ``u_old`` solves ``R(u) = W(u) (u - u_old) / dt + dPi/du = 0``
+(``sheet_hyper``) in two phases:
+
+1. **Chord iteration on the linear sheet's matrix.** ``u <- u - P^-1 R(u)`` with
+   ``P = K + W_ref / dt``, the small-strain stiffness plus the friction of the reference
+   configuration: exactly the matrix of the linear sheet's step, so its banded Cholesky
+   factor in the mirror basis (``sheet_banded``) is reused, and cached per sheet while
+   the friction multipliers do not change. ``P`` is the tangent of ``R`` at the reference
+   state, so the iteration contracts at a rate of the order of the strain (measured: about
+   0.1 at the default ``max_contraction = 0.1``): a step costs a few residuals and
+   triangular solves and no assembly.
+2. **Newton's method on the consistent tangent** (``sheet_hyper.tangent``: elasticity,
+   friction and the friction weights' dependence on the configuration; banded LU with
+   partial pivoting, as the tangent need not be definite), when
+   the chord iteration contracts slower than ``CHORD_MAX_RATE`` per iteration or inverts
+   an element (large strains, or lifted bands whose geometric stiffness ``P`` lacks). A
+   Newton update that would invert an element is halved until it does not.
+
+Both phases stop after the first update ``du`` with ``|du|_max <= newton_tol * length``
+(the error left after it is smaller still: the updates contract). A step
+that Newton cannot solve is retried as 2, 4, ... backward-Euler substeps, up to
+``2**MAX_HALVINGS``; beyond that the sheet is flagged as failed (never a silently wrong
+state).
+
+**Exactness.** The internal forces sum to zero in every configuration, so
+``sum_i R_i(u) = sum_i w_i(u) (u_i - u_old_i) / dt``; a converged step leaves it at the
+tolerance, not at round-off. Each (sub)step therefore ends by translating the sheet by
+``c = -sum_i w_i (u_i - u_old_i) / sum_i w_i``, which changes neither the weights nor the
+internal forces (both translation invariant) and makes ``sum_i w_i(u_new) (u_new - u_old)
+= 0`` hold to round-off: the discrete ``integral mu v dS = 0`` over the current area.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from crawl_env.physics.sheet_banded import (
+    back_substitute,
+    factor_shifted,
+    forward_substitute,
+    lu_factor_band,
+    lu_solve_band,
+    solve_two_blocks,
+)
+from crawl_env.physics.sheet_hyper import current_weights, residual, tangent
+
+CHORD_MAX_RATE = 0.5  # a slower contraction of the chord iteration switches to Newton
+MAX_CHORD_ITER = 30
+MAX_NEWTON_ITER = 30
+MAX_LINE_HALVINGS = 30  # halvings of a Newton update that would invert an element
+MAX_HALVINGS = 8  # a step Newton cannot solve is split into up to 2**8 substeps
+PARALLEL_MIN_BATCH = 4  # batches at least this large are spread over the CPU cores
+
+# stats columns of finite_step
+CHORD, NEWTON, HALVINGS, FAILED = 0, 1, 2, 3
+
+
+@numba.njit(cache=True)
+def _translate_to_balance(mesh, omega, u, u_old, w):
+    """Translate ``u`` so that ``sum_i w_i(u) (u_i - u_old_i) = 0``; False if inverted."""
+    triangles, gradients, areas, element_band = mesh
+    if not current_weights(triangles, gradients, areas, element_band, omega, u, w):
+        return False
+    total = 0.0
+    shift_x = 0.0
+    shift_y = 0.0
+    for i in range(w.shape[0]):
+        total += w[i]
+        shift_x += w[i] * (u[2 * i] - u_old[2 * i])
+        shift_y += w[i] * (u[2 * i + 1] - u_old[2 * i + 1])
+    shift_x /= total
+    shift_y /= total
+    for i in range(w.shape[0]):
+        u[2 * i] -= shift_x
+        u[2 * i + 1] -= shift_y
+    return True
+
+
+@numba.njit(cache=True)
+def _precondition(precond, friction, factor, factor_friction, r, work, shift, du):
+    """``du = -P^-1 r`` with the linear sheet's matrix for ``friction`` (factor cached)."""
+    stiffness_band, band_shift, gather_index, gather_value, scatter_index, scatter_value, split = (
+        precond
+    )
+    n = r.shape[0]
+    if not np.array_equal(friction, factor_friction):
+        shift[:] = 0.0
+        for b in range(friction.shape[0]):
+            for i in range(n):
+                shift[i] += friction[b] * band_shift[b, i]
+        work[:] = 0.0
+        factor_shifted(stiffness_band, shift, factor, work)
+        factor_friction[:] = friction
+    work[:] = 0.0
+    for i in range(n):
+        work[i] = -(
+            gather_value[i, 0] * r[gather_index[i, 0]] + gather_value[i, 1] * r[gather_index[i, 1]]
+        )
+    if split:  # the two mirror parities
+        solve_two_blocks(factor, work)
+    else:
+        forward_substitute(factor, work)
+        back_substitute(factor, work)
+    for i in range(n):
+        du[i] = scatter_value[i, 0] * work[scatter_index[i, 0]] + (
+            scatter_value[i, 1] * work[scatter_index[i, 1]]
+        )
+
+
+@numba.njit(cache=True)
+def _chord(
+    mesh,
+    material,
+    precond,
+    sx,
+    sy,
+    omega,
+    friction,
+    factor,
+    factor_friction,
+    u_old,
+    dt,
+    tol,
+    u,
+    r,
+    w,
+    du,
+    work,
+    shift,
+    f_prev,
+    step,
+):
+    """Phase 1 from ``u = u_old``; returns the iterations, negative if it gave up.
+
+    The plain chord update is ``f = -P^-1 R(u)``; from the second iteration on it is
+    accelerated by one secant step (Anderson mixing of depth one): with ``df = f - f_prev``
+    and ``step`` the last change of ``u``, ``u += f - gamma (step + df)``,
+    ``gamma = df . f / df . df``.
+    """
+    triangles, gradients, areas, element_band = mesh
+    lame_mu, lame_lambda = material
+    u[:] = u_old
+    previous = np.inf
+    for it in range(1, MAX_CHORD_ITER + 1):
+        if not residual(
+            triangles,
+            gradients,
+            areas,
+            element_band,
+            lame_mu,
+            lame_lambda,
+            sx,
+            sy,
+            omega,
+            u,
+            u_old,
+            1.0 / dt,
+            r,
+            w,
+        ):
+            return -it
+        _precondition(precond, friction, factor, factor_friction, r, work, shift, du)
+        norm = np.abs(du).max()
+        if norm <= tol:
+            u += du
+            return it if _translate_to_balance(mesh, omega, u, u_old, w) else -it
+        if not norm < CHORD_MAX_RATE * previous:
+            return -it
+        if it == 1:  # no secant yet (and the history buffers hold no values)
+            f_prev[:] = du
+            step[:] = 0.0
+        num = 0.0
+        den = 0.0
+        for i in range(u.shape[0]):
+            df = du[i] - f_prev[i]
+            num += df * du[i]
+            den += df * df
+        gamma = num / den if den > 0.0 else 0.0
+        for i in range(u.shape[0]):
+            change = du[i] - gamma * (step[i] + du[i] - f_prev[i])
+            f_prev[i] = du[i]
+            step[i] = change
+            u[i] += change
+        previous = norm
+    return -MAX_CHORD_ITER
+
+
+@numba.njit(cache=True)
+def _newton(mesh, material, sx, sy, omega, u_old, dt, tol, p, u, r, w, du, trial, band, pivots):
+    """Phase 2 from ``u = u_old``; returns the iterations, negative if it failed."""
+    triangles, gradients, areas, element_band = mesh
+    lame_mu, lame_lambda = material
+    u[:] = u_old
+    for it in range(1, MAX_NEWTON_ITER + 1):
+        if not residual(
+            triangles,
+            gradients,
+            areas,
+            element_band,
+            lame_mu,
+            lame_lambda,
+            sx,
+            sy,
+            omega,
+            u,
+            u_old,
+            1.0 / dt,
+            r,
+            w,
+        ):
+            return -it
+        band[:] = 0.0
+        tangent(
+            triangles,
+            gradients,
+            areas,
+            element_band,
+            lame_mu,
+            lame_lambda,
+            sx,
+            sy,
+            omega,
+            u,
+            u_old,
+            1.0 / dt,
+            band,
+            p,
+        )
+        if not lu_factor_band(band, p, pivots):
+            return -it
+        for i in range(du.shape[0]):
+            du[i] = -r[i]
+        lu_solve_band(band, p, pivots, du)
+        scale = 1.0
+        for _ in range(MAX_LINE_HALVINGS):
+            for i in range(u.shape[0]):
+                trial[i] = u[i] + scale * du[i]
+            if current_weights(triangles, gradients, areas, element_band, omega, trial, w):
+                break
+            scale *= 0.5
+        else:
+            return -it
+        u[:] = trial
+        norm = scale * np.abs(du).max()
+        if not np.isfinite(norm):
+            return -it
+        if norm <= tol:
+            return it if _translate_to_balance(mesh, omega, u, u_old, w) else -it
+    return -MAX_NEWTON_ITER
+
+
+@numba.njit(cache=True)
+def _step_sheet(
+    mesh,
+    material,
+    precond,
+    p,
+    sx,
+    sy,
+    omega,
+    friction,
+    factor,
+    factor_friction,
+    u_old,
+    dt,
+    tol,
+    u,
+    stats,
+):
+    """One sheet's step (arguments: one row of :func:`finite_step`'s), into ``u``."""
+    n = u.shape[0]
+    r, du, trial, start = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    f_prev, step, shift = np.empty(n), np.empty(n), np.empty(n)
+    w = np.empty(n // 2)
+    work = np.empty(factor.shape[0])
+    stats[:] = 0
+    its = _chord(
+        mesh,
+        material,
+        precond,
+        sx,
+        sy,
+        omega,
+        friction,
+        factor,
+        factor_friction,
+        u_old,
+        dt,
+        tol,
+        u,
+        r,
+        w,
+        du,
+        work,
+        shift,
+        f_prev,
+        step,
+    )
+    stats[CHORD] = abs(its)
+    if its > 0:
+        return
+    band, pivots = np.empty((n, 3 * p + 1)), np.empty(n, dtype=np.int64)
+    for halvings in range(MAX_HALVINGS + 1):
+        h = dt / 2**halvings
+        stats[HALVINGS] = halvings
+        start[:] = u_old
+        for _ in range(2**halvings):
+            its = _newton(
+                mesh, material, sx, sy, omega, start, h, tol, p, u, r, w, du, trial, band, pivots
+            )
+            stats[NEWTON] += abs(its)
+            if its < 0:
+                break
+            start[:] = u
+        else:
+            return
+    stats[FAILED] = 1
+    u[:] = u_old
+
+
+@numba.njit(cache=True)
+def _serial(
+    mesh,
+    material,
+    precond,
+    p,
+    sx,
+    sy,
+    omega,
+    friction,
+    factors,
+    factor_friction,
+    u_old,
+    dt,
+    tol,
+    u_new,
+    stats,
+):
+    for s in range(u_old.shape[0]):
+        _step_sheet(
+            mesh,
+            material,
+            precond,
+            p,
+            sx[s],
+            sy[s],
+            omega[s],
+            friction[s],
+            factors[s],
+            factor_friction[s],
+            u_old[s],
+            dt,
+            tol,
+            u_new[s],
+            stats[s],
+        )
+
+
+@numba.njit(cache=True, parallel=True)
+def _parallel(
+    mesh,
+    material,
+    precond,
+    p,
+    sx,
+    sy,
+    omega,
+    friction,
+    factors,
+    factor_friction,
+    u_old,
+    dt,
+    tol,
+    u_new,
+    stats,
+):
+    for s in numba.prange(u_old.shape[0]):
+        _step_sheet(
+            mesh,
+            material,
+            precond,
+            p,
+            sx[s],
+            sy[s],
+            omega[s],
+            friction[s],
+            factors[s],
+            factor_friction[s],
+            u_old[s],
+            dt,
+            tol,
+            u_new[s],
+            stats[s],
+        )
+
+
+def finite_step(
+    mesh,
+    material,
+    precond,
+    p,
+    sx,
+    sy,
+    omega,
+    friction,
+    factors,
+    factor_friction,
+    u_old,
+    dt,
+    tol,
+    u_new,
+    stats,
+) -> None:
+    """One backward-Euler step of every sheet of a batch (see the module docstring).
+
+    ``mesh``: ``(triangles, gradients, areas, element_band)``; ``material``: Lame
+    ``(mu, lambda)``; ``precond``: the linear sheet's ``(stiffness_band, band_shift,
+    gather_index, gather_value, scatter_index, scatter_value)`` and whether the mirror
+    basis splits the system in two blocks (even ``ny``); ``p``: dof half-bandwidth
+    of the tangent. Per sheet (leading axis ``batch``): ``sx``, ``sy``, ``omega``,
+    ``friction`` ``(batch, n_bands)``: the diagonal of ``F_c^-1``, the weight factors
+    ``mu m / 3`` and the floored multipliers ``m`` (the key of the cached factor
+    ``factors[s]``, ``factor_friction[s]``); ``u_old``, ``u_new`` ``(batch, n_dofs)``;
+    ``tol``: ``newton_tol * length``. ``stats`` ``(batch, 4)`` receives the chord and
+    Newton iterations, the halvings and a failure flag. Batches of ``PARALLEL_MIN_BATCH``
+    or more sheets are spread over the CPU cores (each sheet is independent, so the result
+    is the same).
+    """
+    kernel = _parallel if u_old.shape[0] >= PARALLEL_MIN_BATCH else _serial
+    kernel(
+        mesh,
+        material,
+        precond,
+        p,
+        sx,
+        sy,
+        omega,
+        friction,
+        factors,
+        factor_friction,
+        u_old,
+        dt,
+        tol,
+        u_new,
+        stats,
+    )
