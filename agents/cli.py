@@ -4,7 +4,7 @@
     crawl train --resume runs/Worm-v0-seed0-...  # continue an interrupted run
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
-    crawl paper example1 | example2              # the paper's figures (agents.example1/2)
+    crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
@@ -22,6 +22,7 @@ from pathlib import Path
 PAPER_EXAMPLES = {
     "example1": "agents.example1",  # the contractile sheet (Example 1)
     "example2": "agents.example2",  # the worm sweep figure (Example 2)
+    "theory": "agents.paper.theory",  # finite-strain sheet: net displacement per cycle
 }
 
 

@@ -31,7 +31,8 @@ import gymnasium as gym
 import numpy as np
 
 import crawl_env  # noqa: F401  (registers the ids)
-from crawl_env.physics.sheet import Sheet, SheetParams
+from crawl_env.physics.sheet import SheetParams
+from crawl_env.physics.sheet_finite import build_sheet
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ class Example1Settings:
     contraction: float = 0.1  # eigenstrain of the contracting region
     dt: float = 0.1  # time step, in viscous times mu L^2 / E
     n_steps: int = 300  # steps held, long enough to come to rest
+    kinematics: str = "linear"  # or "finite" (agents.paper.theory runs case (b) in both)
 
 
 def run_example1(out_dir: str | Path | None = None, **settings) -> list[dict]:
@@ -55,9 +57,16 @@ def run_example1(out_dir: str | Path | None = None, **settings) -> list[dict]:
     """
     cfg = Example1Settings(**settings)
     nx = cfg.n_bands * cfg.cells_per_band
-    sheet = Sheet(
-        SheetParams(nx=nx, ny=nx, n_bands=cfg.n_bands, dt=cfg.dt, max_contraction=cfg.contraction)
+    params = SheetParams(
+        nx=nx,
+        ny=nx,
+        n_bands=cfg.n_bands,
+        dt=cfg.dt,
+        max_contraction=cfg.contraction,
+        kinematics=cfg.kinematics,
+        newton_tol=1e-12,
     )
+    sheet = build_sheet(params)
     u0 = np.zeros(sheet.n_dofs)
     length = sheet.params.length
     rows = []

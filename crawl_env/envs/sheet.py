@@ -27,6 +27,14 @@ class SheetEnv(SingleBodyEnv):
     is zero to round-off. Crawling needs friction that changes in time, e.g. an inchworm
     (lift the rear and contract, lift the front and relax). The task is to move along +x.
 
+    With ``kinematics="finite"`` the sheet is a compressible neo-Hookean solid in finite
+    strain, contracting by a multiplicative eigenstrain (``F = F_e F_c``), and the
+    substrate's friction acts on the *current* contact area
+    (``crawl_env.physics.sheet_finite``). Each step still balances friction exactly,
+    ``sum_i w_i(x_new) (x_new - x_old) = 0``, but the weights ``w_i`` follow the area, so
+    bands whose areas change out of phase move the sheet even under homogeneous, constant
+    friction: by about ``eps^2`` per cycle, where the linear sheet returns zero.
+
     ## Action Space
     ``Box(-1, 1, (n_bands,) or (2 n_bands,), float32)``. Finite values outside ``[-1, 1]``
     are clipped; NaN, inf or a wrong shape raise ``ValueError``.
@@ -48,6 +56,7 @@ class SheetEnv(SingleBodyEnv):
     |------------------------|------------------------------------------------|---------------|
     | ``j``                  | band ``j`` mean strain ``eps_xx`` (from ``u``) | unbounded     |
     | ``n_bands + j``        | band ``j`` mean strain ``eps_yy``              | unbounded     |
+    | (finite kinematics)    | (band means of ``F_xx - 1``, ``F_yy - 1``)     |               |
     | ``2 n_bands + j``      | band ``j`` contraction ``eps_j`` of last step  | [0, max_con.] |
     | ``3 n_bands + j``      | band ``j`` friction multiplier ``m_j``         | [0, 1]        |
     | ``4 n_bands + (0, 1)`` | body-centroid velocity (x, y), ``L`` per time  | unbounded     |
@@ -69,28 +78,42 @@ class SheetEnv(SingleBodyEnv):
     ## Info
     ``centroid`` and ``contact_centroid`` ``(2,)`` arrays (absolute positions after the
     step), ``x_position``, ``x_velocity`` (body centroid, body lengths per unit time),
-    ``reward_forward`` and ``reward_ctrl``.
+    ``reward_forward`` and ``reward_ctrl``. The centroid is weighted by lumped reference
+    area (the centre of mass); the contact centroid by friction, over the current area
+    with finite kinematics. Over a cycle that returns the sheet to its shape both move by
+    the same amount.
 
     ## Arguments
-    | Argument             | Default | Meaning                                                   |
-    |----------------------|---------|-----------------------------------------------------------|
-    | ``nx``, ``ny``       | 12, 12  | mesh cells along x and y                                  |
-    | ``n_bands``          | 6       | vertical bands (``<= nx``)                                |
-    | ``length``           | 1.0     | side ``L`` of the sheet                                   |
-    | ``youngs_modulus``   | 1.0     | ``E``                                                     |
-    | ``poisson_ratio``    | 0.3     | ``nu`` in ``(-1, 0.5)``                                   |
-    | ``mu``               | 1.0     | friction per unit area of a band in contact               |
-    | ``max_contraction``  | 0.1     | eigenstrain of a fully contracted band                    |
-    | ``friction_control`` | True    | actions also set band friction                            |
-    | ``min_friction``     | 0.0     | multiplier of a fully lifted band (solver floor 1e-3)     |
-    | ``dt``               | 0.05    | step, i.e. ``0.05 mu L^2 / E`` at the defaults            |
-    | ``reset_noise_scale``| 1e-3    | nodal displacement noise at reset, in body lengths        |
-    | ``ctrl_cost_weight`` | 0.0     | weight of the squared-action cost                         |
-    | ``n_substeps``       | 1       | backward-Euler steps per ``dt`` (refine to check accuracy)|
-    | ``render_mode``      | None    | ``"rgb_array"`` or ``None``                               |
+    | Argument              | Default   | Meaning                                                  |
+    |-----------------------|-----------|----------------------------------------------------------|
+    | ``nx``, ``ny``        | 12, 12    | mesh cells along x and y                                 |
+    | ``n_bands``           | 6         | vertical bands (``<= nx``)                               |
+    | ``length``            | 1.0       | side ``L`` of the sheet                                  |
+    | ``youngs_modulus``    | 1.0       | ``E``                                                    |
+    | ``poisson_ratio``     | 0.3       | ``nu`` in ``(-1, 0.5)``                                  |
+    | ``mu``                | 1.0       | friction per unit area of a band in contact              |
+    | ``max_contraction``   | 0.1       | eigenstrain of a fully contracted band                   |
+    | ``friction_control``  | True      | actions also set band friction                           |
+    | ``min_friction``      | 0.0       | multiplier of a fully lifted band (solver floor 1e-3)    |
+    | ``dt``                | 0.05      | step, i.e. ``0.05 mu L^2 / E`` at the defaults           |
+    | ``reset_noise_scale`` | 1e-3      | nodal displacement noise at reset, in body lengths       |
+    | ``ctrl_cost_weight``  | 0.0       | weight of the squared-action cost                        |
+    | ``n_substeps``        | 1         | backward-Euler steps per ``dt`` (to check accuracy)      |
+    | ``kinematics``        | linear    | ``"linear"`` (small strain) or ``"finite"`` (neo-Hookean,|
+    |                       |           | friction over the current area)                          |
+    | ``contraction``       | isotropic | ``F_c = (1 - eps) I``; ``"isochoric"`` (finite only):    |
+    |                       |           | ``diag(1 - eps, 1 / (1 - eps))``, area-preserving        |
+    | ``newton_tol``        | 1e-8      | finite only: the step's last Newton update is below      |
+    |                       |           | ``newton_tol L``                                         |
+    | ``render_mode``       | None      | ``"rgb_array"`` or ``None``                              |
 
     ## Version History
     - v0: initial release.
+    - v0, later: the keywords ``kinematics``, ``contraction`` and ``newton_tol`` (finite
+      strain, opt-in). The id keeps its version because its default dynamics,
+      observations and rewards are unchanged bit for bit (tested against trajectories
+      recorded before the change); a version bump marks a change of what the default id
+      does, not a new option.
     """
 
     core_class = SheetBatch

@@ -2,9 +2,11 @@
 
 Shared by ``SheetEnv`` (a batch of one) and the native vector env (a batch of many), so the
 two cannot drift apart. No Gymnasium API here beyond the spaces; the physics is in
-``crawl_env.physics.sheet``. A step is one call of ``Sheet.step_batch`` (every sheet shares
-the stiffness, each has its own friction) and one compiled pass that measures every sheet
-and writes its observation and reward.
+``crawl_env.physics.sheet`` (``kinematics="linear"``) and ``crawl_env.physics.sheet_finite``
+(``"finite"``). A step is one call of ``step_batch`` (every sheet shares the mesh, each has
+its own friction) and one compiled pass that measures every sheet and writes its
+observation and reward; the finite sheet then overwrites the contact centroid with its
+current-area value.
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ import numpy as np
 from gymnasium import spaces
 
 from crawl_env.physics.checks import check_action, check_int, check_real
-from crawl_env.physics.sheet import Sheet, SheetParams, _measure
+from crawl_env.physics.sheet import SheetParams, _measure
+from crawl_env.physics.sheet_finite import FiniteSheet, build_sheet
 
 UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
 
@@ -117,6 +120,9 @@ class SheetBatch:
         reset_noise_scale: float = 1e-3,
         ctrl_cost_weight: float = 0.0,
         n_substeps: int = 1,
+        kinematics: str = "linear",
+        contraction: str = "isotropic",
+        newton_tol: float = 1e-8,
     ):
         num = check_int("num_envs", num_worms, 1)
         self.n_substeps = check_int("n_substeps", n_substeps, 1)
@@ -131,6 +137,9 @@ class SheetBatch:
             dt=dt,
             max_contraction=max_contraction,
             min_friction=min_friction,
+            kinematics=kinematics,
+            contraction=contraction,
+            newton_tol=newton_tol,
         )
         if not isinstance(friction_control, (bool, np.bool_)):
             raise ValueError(f"friction_control must be True or False, got {friction_control!r}")
@@ -138,7 +147,7 @@ class SheetBatch:
         self.reset_noise_scale = check_real("reset_noise_scale", reset_noise_scale, low=0.0)
         self.ctrl_cost_weight = check_real("ctrl_cost_weight", ctrl_cost_weight, low=0.0)
         # the solver steps dt / n_substeps; the env reports per control interval dt
-        self.sheet = Sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))
+        self.sheet = build_sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))
         n_actions = 2 * n_bands if self.friction_control else n_bands
         self.single_action_space = spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
         self.single_observation_space = self._observation_box()
@@ -233,3 +242,9 @@ class SheetBatch:
             self.reward[rows],
             self.obs[rows],
         )
+        if isinstance(sheet, FiniteSheet):  # the contact centroid over the current area
+            n_bands = p.n_bands
+            contact = sheet.contact_centroid(self.u[rows], self.friction[rows])
+            self.contact_centroid[rows] = contact
+            offset = (contact - self.centroid[rows]) / p.length
+            self.obs[rows, 4 * n_bands + 2 : 4 * n_bands + 4] = offset
