@@ -2,7 +2,9 @@
 
 * Worm envs: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
 * Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
-  timing (steps per half cycle) and the rear/front split searched.
+  timing (steps per half cycle) and the rear/front split searched; without friction control
+  (``friction_control=False``, nothing can be lifted) the two-band cycle
+  (``agents.gaits.two_band_action``) with its period, phase and amplitude searched.
 
 ``best_for`` / ``speed_for`` / ``describe`` pick the family from the env id.
 
@@ -23,9 +25,12 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from agents.gaits import rollout_wave
+from agents.gaits import rollout_two_band, rollout_wave
 
 INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
+TWO_BAND_PERIODS = (2, 3, 4, 5, 6, 8, 10, 12, 14, 16, 20, 24, 32, 40)  # control steps
+TWO_BAND_PHASES = tuple(np.pi * k / 8 for k in range(-7, 9))  # the front band's lag
+TWO_BAND_AMPLITUDES = (0.25, 0.5, 0.75, 1.0)  # fraction of max_contraction
 
 
 def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
@@ -39,6 +44,11 @@ def sheet_steps(seconds: float, env_kwargs: dict) -> tuple[int, int]:
     """``(control steps in seconds, n_bands)`` of a Sheet-v0 configured by kwargs."""
     params = gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params
     return int(round(seconds / params.dt)), params.n_bands
+
+
+def sheet_dt(env_kwargs: dict) -> float:
+    """The control interval ``dt`` of a Sheet-v0 configured by kwargs."""
+    return gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params.dt
 
 
 def default_grid(env_kwargs: dict, n_omegas: int = 20, n_ks: int = 49) -> tuple[list, list]:
@@ -131,16 +141,51 @@ def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
     return rows
 
 
+def two_band_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list[dict]:
+    """Every two-band cycle of the ``TWO_BAND_*`` grid, run as one native vector env."""
+    env_kwargs = env_kwargs or {}
+    dt = sheet_dt(env_kwargs)
+    n_steps = int(round(seconds / dt))
+    grid = [
+        (period, phase, amplitude)
+        for period in TWO_BAND_PERIODS
+        for phase in TWO_BAND_PHASES
+        for amplitude in TWO_BAND_AMPLITUDES
+    ]
+    periods, phases, amplitudes = (np.array(column) for column in zip(*grid, strict=True))
+    displacement = rollout_two_band(
+        n_steps, periods, phases, amplitudes, env_kwargs, num_envs=len(grid)
+    )
+    return [
+        {
+            "period_steps": int(p),
+            "phase": float(f),
+            "amplitude": float(a),
+            "displacement": float(d),
+            "speed": float(d / (n_steps * dt)),
+        }
+        for p, f, a, d in zip(periods, phases, amplitudes, displacement, strict=True)
+    ]
+
+
 def best_for(env_id: str, env_kwargs: dict) -> dict:
     """The best open-loop gait of the env's family (a few seconds of rollouts)."""
-    if is_sheet(env_id):
+    if is_sheet(env_id) and env_kwargs.get("friction_control", True):
         rows = inchworm_grid(env_kwargs)
         return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
+    if is_sheet(env_id):
+        rows = two_band_grid(env_kwargs)
+        return {"kind": "sheet-two-band", **max(rows, key=lambda row: row["speed"])}
     return {"kind": "worm-wave", **best_gait(env_kwargs)}
 
 
 def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
     """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
+    if gait.get("kind") == "sheet-two-band":
+        dt = sheet_dt(env_kwargs)
+        n_steps = int(round(seconds / dt))
+        args = (gait["period_steps"], gait["phase"], gait["amplitude"])
+        return float(rollout_two_band(n_steps, *args, env_kwargs)[0] / (n_steps * dt))
     if is_sheet(env_id):
         from agents.example1 import rollout_inchworm
 
@@ -157,6 +202,11 @@ def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> floa
 
 def describe(gait: dict) -> str:
     """One line naming the gait, for ``crawl eval``."""
+    if gait.get("kind") == "sheet-two-band":
+        return (
+            f"two-band cycle: period {gait['period_steps']} steps, front lagging by "
+            f"{gait['phase'] / np.pi:+.3f} pi, amplitude {gait['amplitude']:g} max_contraction"
+        )
     if gait.get("kind") == "sheet-inchworm":
         return (
             f"inchworm: contract {gait['contract_steps']}, relax {gait['relax_steps']} "
@@ -237,4 +287,22 @@ def run_sheet_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None
         "env_kwargs": env_kwargs or {},
     }
     (out / "sheet_inchworm_best.json").write_text(json.dumps(best, indent=2))
+    return best
+
+
+def run_sheet_two_band(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline sheet-two-band`` job: CSV of every cycle and the best as JSON."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = two_band_grid(env_kwargs, seconds)
+    with open(out / "sheet_two_band_grid.csv", "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    best = {
+        "kind": "sheet-two-band",
+        **max(rows, key=lambda row: row["speed"]),
+        "seconds": seconds,
+        "env_kwargs": env_kwargs or {},
+    }
+    (out / "sheet_two_band_best.json").write_text(json.dumps(best, indent=2))
     return best

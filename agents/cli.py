@@ -4,6 +4,7 @@
     crawl train --resume runs/Worm-v0-seed0-...  # continue an interrupted run
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
+    crawl baseline sheet-two-band                # finite sheet, no lifting: two-band cycles
     crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
@@ -112,6 +113,36 @@ def add_baseline_parser(subparsers) -> None:
         "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
     )
     inchworm.set_defaults(command=run_inchworm_baseline)
+    two_band = kinds.add_parser(
+        "sheet-two-band",
+        help="the sheet's two-band contraction cycle (rear and front halves, no lifting) "
+        "with its period, phase and amplitude searched",
+    )
+    two_band.add_argument(
+        "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
+    )
+    two_band.add_argument(
+        "--env-kwargs",
+        type=json.loads,
+        default={"kinematics": "finite", "friction_control": False},
+        help='Sheet-v0 kwargs as JSON (default: \'{"kinematics": "finite", '
+        '"friction_control": false}\')',
+    )
+    two_band.add_argument(
+        "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
+    )
+    two_band.set_defaults(command=run_two_band_baseline)
+
+
+def run_two_band_baseline(args) -> None:
+    from agents import baseline
+
+    best = baseline.run_sheet_two_band(args.seconds, Path(args.out), args.env_kwargs)
+    print(
+        f"best {baseline.describe(best)}: {best['speed']:.3e} L per unit time "
+        f"(displacement {best['displacement']:.3e} L in {args.seconds:g}); wrote "
+        f"{args.out}/sheet_two_band_grid.csv and sheet_two_band_best.json"
+    )
 
 
 def run_inchworm_baseline(args) -> None:

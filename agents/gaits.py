@@ -1,4 +1,5 @@
-"""Open-loop gaits: the paper's travelling wave of bending moments, run through Worm-v0."""
+"""Open-loop gaits: the paper's travelling wave of bending moments (Worm-v0) and the sheet's
+two-band contraction cycle (Sheet-v0)."""
 
 from __future__ import annotations
 
@@ -51,3 +52,54 @@ def rollout_wave(
         "track": track,
         "positions": env.positions,
     }
+
+
+def two_band_action(
+    step: int, n_bands: int, period_steps: int, phase: float, amplitude: float, n_actions: int
+) -> np.ndarray:
+    """Sheet-v0 action ``(n_actions,)`` of the two-band cycle at control step ``step``.
+
+    The rear half of the bands (``j < n_bands // 2``) and the front half contract as
+    ``eps = amplitude max_contraction (1 - cos(2 pi (step + 1/2) / period_steps - lag)) / 2``,
+    ``lag = 0`` at the rear and ``phase`` at the front; every band stays in full contact
+    (friction actions, if any, at +1).
+    """
+    angle = 2.0 * math.pi * (step + 0.5) / period_steps
+    lag = np.where(np.arange(n_bands) < n_bands // 2, 0.0, phase)
+    action = np.ones(n_actions, dtype=np.float32)
+    action[:n_bands] = amplitude * (1.0 - np.cos(angle - lag)) - 1.0
+    return action
+
+
+def rollout_two_band(
+    n_steps: int,
+    period_steps: int,
+    phase: float,
+    amplitude: float,
+    env_kwargs: dict | None = None,
+    num_envs: int = 1,
+) -> np.ndarray:
+    """Displacement (body lengths) after ``n_steps`` of two-band cycles in Sheet-v0.
+
+    ``period_steps``, ``phase``, ``amplitude``: scalars or ``(num_envs,)`` arrays, one gait
+    per env of one native vector env (seed 0 for each, so every gait starts as a single
+    ``gym.make`` env with ``reset(seed=0)`` does). Returns ``(num_envs,)``.
+    """
+    env = gym.make_vec(
+        "crawl_env/Sheet-v0",
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        max_episode_steps=None,
+        **(env_kwargs or {}),
+    )
+    env.reset(seed=[0] * num_envs)
+    n_bands, n_actions = env.unwrapped.core.params.n_bands, env.single_action_space.shape[0]
+    gaits = np.broadcast_arrays(period_steps, phase, amplitude, np.zeros(num_envs))[:3]
+    total = np.zeros(num_envs)
+    for step in range(n_steps):
+        actions = [
+            two_band_action(step, n_bands, *gait, n_actions) for gait in zip(*gaits, strict=True)
+        ]
+        total += env.step(np.array(actions))[1]
+    env.close()
+    return total

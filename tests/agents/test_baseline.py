@@ -70,3 +70,20 @@ def test_sheet_baseline_is_the_fastest_inchworm_timing_and_replays_at_its_speed(
         gait["speed"]
     )
     assert "inchworm" in baseline.describe(gait)
+
+
+def test_sheet_without_lifting_gets_the_fastest_two_band_cycle_which_replays_at_its_speed():
+    kwargs = {"nx": 4, "ny": 4, "n_bands": 2, "kinematics": "finite", "friction_control": False}
+    gait = baseline.best_for("crawl_env/Sheet-v0", kwargs)
+    assert gait["kind"] == "sheet-two-band" and gait["speed"] > 1e-4
+    assert gait["period_steps"] in baseline.TWO_BAND_PERIODS[1:-1]  # inside the grid
+    assert baseline.speed_for("crawl_env/Sheet-v0", gait, 10.0, kwargs) == pytest.approx(
+        gait["speed"], rel=1e-12
+    )
+    assert "two-band" in baseline.describe(gait)
+
+
+def test_linear_sheet_without_lifting_has_no_moving_two_band_cycle():
+    kwargs = {"nx": 4, "ny": 4, "n_bands": 2, "friction_control": False}
+    rows = baseline.two_band_grid(kwargs, seconds=1.0)
+    assert max(abs(row["displacement"]) for row in rows) < 1e-13
