@@ -274,35 +274,32 @@ def run_worm_wave(omegas, ks, seconds: float, out: Path, env_kwargs: dict | None
 
 def run_sheet_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-inchworm`` job: CSV of every timing and the best as JSON."""
-    out.mkdir(parents=True, exist_ok=True)
     rows = inchworm_grid(env_kwargs, seconds)
-    with open(out / "sheet_inchworm_grid.csv", "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    best = {
-        "kind": "sheet-inchworm",
-        **max(rows, key=lambda row: row["speed"]),
-        "seconds": seconds,
-        "env_kwargs": env_kwargs or {},
-    }
-    (out / "sheet_inchworm_best.json").write_text(json.dumps(best, indent=2))
-    return best
+    return write_sheet_grid("sheet-inchworm", rows, seconds, out, env_kwargs)
 
 
 def run_sheet_two_band(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-two-band`` job: CSV of every cycle and the best as JSON."""
-    out.mkdir(parents=True, exist_ok=True)
     rows = two_band_grid(env_kwargs, seconds)
-    with open(out / "sheet_two_band_grid.csv", "w", newline="") as stream:
+    return write_sheet_grid("sheet-two-band", rows, seconds, out, env_kwargs)
+
+
+def write_sheet_grid(
+    kind: str, rows: list[dict], seconds: float, out: Path, env_kwargs: dict | None
+) -> dict:
+    """Write ``<kind>_grid.csv`` (every row) and ``<kind>_best.json`` (the fastest) in
+    ``out`` (dashes as underscores); return the best."""
+    out.mkdir(parents=True, exist_ok=True)
+    name = kind.replace("-", "_")
+    with open(out / f"{name}_grid.csv", "w", newline="") as stream:
         writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     best = {
-        "kind": "sheet-two-band",
+        "kind": kind,
         **max(rows, key=lambda row: row["speed"]),
         "seconds": seconds,
         "env_kwargs": env_kwargs or {},
     }
-    (out / "sheet_two_band_best.json").write_text(json.dumps(best, indent=2))
+    (out / f"{name}_best.json").write_text(json.dumps(best, indent=2))
     return best

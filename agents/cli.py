@@ -96,42 +96,39 @@ def add_baseline_parser(subparsers) -> None:
     )
     wave.add_argument("--out", default="runs/baseline", help="output dir (default: runs/baseline)")
     wave.set_defaults(command=run_baseline)
-    inchworm = kinds.add_parser(
+    add_sheet_baseline(
+        kinds,
         "sheet-inchworm",
-        help="the sheet's inchworm with its timing (steps per half cycle) and split searched",
+        "the sheet's inchworm with its timing (steps per half cycle) and split searched",
+        {},
+        run_inchworm_baseline,
     )
-    inchworm.add_argument(
-        "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
-    )
-    inchworm.add_argument(
-        "--env-kwargs",
-        type=json.loads,
-        default={},
-        help="Sheet-v0 kwargs as JSON, e.g. '{\"n_bands\": 8}'",
-    )
-    inchworm.add_argument(
-        "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
-    )
-    inchworm.set_defaults(command=run_inchworm_baseline)
-    two_band = kinds.add_parser(
+    add_sheet_baseline(
+        kinds,
         "sheet-two-band",
-        help="the sheet's two-band contraction cycle (rear and front halves, no lifting) "
-        "with its period, phase and amplitude searched",
+        "the sheet's two-band contraction cycle (rear and front halves, no lifting) with its "
+        "period, phase and amplitude searched",
+        {"kinematics": "finite", "friction_control": False},
+        run_two_band_baseline,
     )
-    two_band.add_argument(
+
+
+def add_sheet_baseline(kinds, name: str, help_text: str, env_kwargs: dict, command) -> None:
+    """A ``crawl baseline`` subcommand for a Sheet-v0 gait family: --seconds/--env-kwargs/--out."""
+    parser = kinds.add_parser(name, help=help_text)
+    parser.add_argument(
         "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
     )
-    two_band.add_argument(
+    parser.add_argument(
         "--env-kwargs",
         type=json.loads,
-        default={"kinematics": "finite", "friction_control": False},
-        help='Sheet-v0 kwargs as JSON (default: \'{"kinematics": "finite", '
-        '"friction_control": false}\')',
+        default=env_kwargs,
+        help=f"Sheet-v0 kwargs as JSON (default: '{json.dumps(env_kwargs)}')",
     )
-    two_band.add_argument(
+    parser.add_argument(
         "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
     )
-    two_band.set_defaults(command=run_two_band_baseline)
+    parser.set_defaults(command=command)
 
 
 def run_two_band_baseline(args) -> None:

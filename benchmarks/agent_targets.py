@@ -1,19 +1,22 @@
 """The agents' targets: train each shipped config, evaluate it, verify it, print a table.
 
-    python benchmarks/agent_targets.py [--seeds 0 1 2] [--configs worm_ppo worm_wave_ppo sheet_ppo]
+    python benchmarks/agent_targets.py [--seeds 0 1 2] [--configs worm_ppo ... sheet_finite_ppo]
                                 [--out runs/bench_agents]
 
 For every config and seed this runs ``crawl train CONFIG --seed S`` and then
 ``crawl eval RUN_DIR --verify`` (3 deterministic 50 s episodes, or 200 steps for the sheet;
-the actions replayed with 4x the substeps and, for the worm, a 100x tighter Newton
-tolerance), and prints one row per run: training timesteps and wall-clock, the policy's
-speed, the best open-loop gait's speed over the same duration, their ratio, the target
-ratio of the issue, the solver-refinement change (target < 5%) and the budget (timesteps,
-wall-clock) of the first periodic evaluation (``eval_history.csv``) at the target speed.
-About 6 minutes per seed for the three configs on 2 cores.
+the actions replayed with 4x the substeps and, for the worm and the finite-strain sheet, a
+100x tighter Newton tolerance), and prints one row per run: training timesteps and
+wall-clock, the policy's speed, the best open-loop gait's speed over the same duration,
+their ratio, the target ratio of the issue, the solver-refinement change (target < 5%)
+and the budget (timesteps, wall-clock) of the first periodic evaluation
+(``eval_history.csv``) at the target speed.
+About 6 minutes per seed for the three linear-sheet and worm configs on 2 cores, and 7
+more for ``sheet_finite_ppo`` (one thread).
 
 Targets: moments mode at least 1.2x the best travelling wave; wave mode at least 0.95x of
-it; the sheet with friction control at least the tuned inchworm (1.0x).
+it; the sheet with friction control at least the tuned inchworm (1.0x); the finite-strain
+sheet without lifting at least the best two-band cycle (1.0x).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from pathlib import Path
 from agents.cli import build_parser
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
-TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0}
+TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0}
 VERIFY_LIMIT = 0.05
 
 

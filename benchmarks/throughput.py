@@ -26,6 +26,8 @@ import numpy as np
 
 import crawl_env
 
+SHEET = "crawl_env/Sheet-v0"  # its finite-strain rows use kinematics="finite"
+
 
 def timed(step, n: int) -> float:
     """Seconds for ``n`` calls of ``step(i)`` after ``max(20, n // 20)`` warm-up calls."""
@@ -37,8 +39,8 @@ def timed(step, n: int) -> float:
     return time.perf_counter() - start
 
 
-def single_rate(env_id: str, steps: int) -> float:
-    env = gym.make(env_id)
+def single_rate(env_id: str, steps: int, **kwargs) -> float:
+    env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(64)]
@@ -160,6 +162,7 @@ def main(argv: list[str] | None = None) -> None:
 
     singles = [("Swimmer-v5 (MuJoCo)", swimmer)] if swimmer else []
     singles += [(env_id, single_rate(env_id, args.steps)) for env_id in crawl_env.ENV_IDS]
+    singles.append((f"{SHEET} finite", single_rate(SHEET, args.steps, kinematics="finite")))
     print_table("Single env (gym.make)", singles, swimmer)
 
     batches = []
@@ -171,6 +174,10 @@ def main(argv: list[str] | None = None) -> None:
         for n in (16, 64, 256):
             env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
             batches.append((f"{env_id}, native x {n}", vector_rate(env, args.steps * 4)))
+    finite = gym.make_vec(
+        SHEET, num_envs=64, vectorization_mode="vector_entry_point", kinematics="finite"
+    )
+    batches.append((f"{SHEET} finite, native x 64", vector_rate(finite, args.steps * 4)))
     print_table("Batches (env steps per second, all envs together)", batches, swimmer)
 
     if not args.skip_sb3:

@@ -90,21 +90,22 @@ def fit_power(x, y) -> tuple[float, float]:
     return float(slope), float(math.exp(intercept))
 
 
+def both_kinematics(cycle: Cycle) -> dict:
+    """``{linear, finite, bar}``: ``d`` of ``cycle`` in both kinematics and the bar's
+    prediction for it."""
+    return {
+        "linear": cycle_displacement(dataclasses.replace(cycle, kinematics="linear")),
+        "finite": cycle_displacement(cycle),
+        "bar": bar_prediction(cycle.amplitude, cycle.phase),
+    }
+
+
 def phase_sweep(base: Cycle, phases) -> list[dict]:
     """``d`` against the front band's lag ``phi``, both kinematics, and the bar's prediction."""
-    rows = []
-    for phase in phases:
-        cycle = dataclasses.replace(base, phase=phase)
-        rows.append(
-            {
-                "sweep": "phase",
-                "x": phase,
-                "linear": cycle_displacement(dataclasses.replace(cycle, kinematics="linear")),
-                "finite": cycle_displacement(cycle),
-                "bar": bar_prediction(base.amplitude, phase),
-            }
-        )
-    return rows
+    return [
+        {"sweep": "phase", "x": phase, **both_kinematics(dataclasses.replace(base, phase=phase))}
+        for phase in phases
+    ]
 
 
 def bar_prediction(amplitude: float, phase: float) -> float:
@@ -117,15 +118,9 @@ def amplitude_sweep(base: Cycle, amplitudes, slow_period: float) -> list[dict]:
     rows = []
     for amplitude in amplitudes:
         cycle = dataclasses.replace(base, amplitude=amplitude)
+        slow = cycle_displacement(dataclasses.replace(cycle, period=slow_period))
         rows.append(
-            {
-                "sweep": "amplitude",
-                "x": amplitude,
-                "linear": cycle_displacement(dataclasses.replace(cycle, kinematics="linear")),
-                "finite": cycle_displacement(cycle),
-                "finite_slow": cycle_displacement(dataclasses.replace(cycle, period=slow_period)),
-                "bar": bar_prediction(amplitude, base.phase),
-            }
+            {"sweep": "amplitude", "x": amplitude, **both_kinematics(cycle), "finite_slow": slow}
         )
     return rows
 

@@ -71,7 +71,8 @@ class FiniteSheet(Sheet):
         )
         dofs = mesh.element_dofs
         self.bandwidth = int(np.abs(dofs[:, :, None] - dofs[:, None, :]).max())
-        self._tol = params.newton_tol * params.length
+        tol = params.newton_tol * params.length
+        self._shared = (self._mesh_arrays, self.lame, self._precond, self.bandwidth, params.dt, tol)
         self._factors = np.zeros((0, *self._stiffness_band.shape))
         self._factor_friction = np.zeros((0, params.n_bands))
         self.last_stats = np.zeros((0, 4), dtype=np.int64)
@@ -104,11 +105,7 @@ class FiniteSheet(Sheet):
         friction = np.ascontiguousarray(self.floored_friction(np.reshape(friction, (batch, -1))))
         u_new = np.empty_like(u)
         self.last_stats = np.zeros((batch, 4), dtype=np.int64)
-        finite_step(
-            self._mesh_arrays,
-            self.lame,
-            self._precond,
-            self.bandwidth,
+        sheets = (
             1.0 / cx,
             1.0 / cy,
             self.params.mu * friction / 3.0,
@@ -116,11 +113,10 @@ class FiniteSheet(Sheet):
             self._factors,
             self._factor_friction,
             u,
-            self.params.dt,
-            self._tol,
             u_new,
             self.last_stats,
         )
+        finite_step(self._shared, sheets)
         if self.last_stats[:, FAILED].any():
             bad = np.flatnonzero(self.last_stats[:, FAILED]).tolist()
             raise SolverError(f"finite-strain step failed for sheet(s) {bad} at every substep")
@@ -130,7 +126,7 @@ class FiniteSheet(Sheet):
         """Friction weights ``w_i(x)`` ``(n_nodes,)`` over the current area of one sheet."""
         w = np.empty(self.mesh.n_nodes)
         omega = self._weight_factors(friction)
-        if not current_weights(*self._mesh_arrays, omega, np.asarray(u, dtype=np.float64), w):
+        if not current_weights(self._mesh_arrays, omega, np.asarray(u, dtype=np.float64), w):
             raise ValueError("u inverts an element: the current area is not positive")
         return w
 
@@ -141,7 +137,7 @@ class FiniteSheet(Sheet):
         omega = np.broadcast_to(self._weight_factors(friction), (*lead, self.params.n_bands))
         out = np.empty((int(np.prod(lead)), 2))
         if not weighted_centroids(
-            *self._mesh_arrays,
+            self._mesh_arrays,
             self.mesh.nodes,
             np.ascontiguousarray(omega.reshape(-1, self.params.n_bands)),
             np.ascontiguousarray(u.reshape(-1, self.n_dofs)),
@@ -160,16 +156,7 @@ class FiniteSheet(Sheet):
     def residual(self, u, u_old, contraction, friction) -> np.ndarray:
         """The backward-Euler residual ``R(u)`` ``(n_dofs,)`` of one sheet (``params.dt``)."""
         r, w = np.empty(self.n_dofs), np.empty(self.mesh.n_nodes)
-        if not residual(
-            *self._mesh_arrays,
-            *self.lame,
-            *self._band_arguments(contraction, friction),
-            np.asarray(u, float),
-            np.asarray(u_old, float),
-            1.0 / self.params.dt,
-            r,
-            w,
-        ):
+        if not residual(*self._arguments(u, u_old, contraction, friction), r, w):
             raise ValueError("u inverts an element: the energy is not defined")
         return r
 
@@ -177,24 +164,18 @@ class FiniteSheet(Sheet):
         """The consistent tangent ``dR/du`` ``(n_dofs, n_dofs)`` of ``residual``, dense."""
         p, n = self.bandwidth, self.n_dofs
         band = np.zeros((n, 3 * p + 1))
-        tangent(
-            *self._mesh_arrays,
-            *self.lame,
-            *self._band_arguments(contraction, friction),
-            np.asarray(u, float),
-            np.asarray(u_old, float),
-            1.0 / self.params.dt,
-            band,
-            p,
-        )
+        tangent(*self._arguments(u, u_old, contraction, friction), band, p)
         dense = np.zeros((n, n))
         columns, offsets = np.nonzero(band)
         dense[columns + offsets - 2 * p, columns] = band[columns, offsets]
         return dense
 
-    def _band_arguments(self, contraction, friction) -> tuple[np.ndarray, ...]:
+    def _arguments(self, u, u_old, contraction, friction) -> tuple:
+        """``(mesh, material, bands, u, u_old, 1 / dt)`` of the ``sheet_hyper`` kernels."""
         cx, cy = self.contraction_factors(contraction)
-        return 1.0 / cx, 1.0 / cy, self._weight_factors(friction)
+        bands = (1.0 / cx, 1.0 / cy, self._weight_factors(friction))
+        u, u_old = np.asarray(u, dtype=np.float64), np.asarray(u_old, dtype=np.float64)
+        return self._mesh_arrays, self.lame, bands, u, u_old, 1.0 / self.params.dt
 
 
 __all__ = ["FRICTION_FLOOR", "FiniteSheet", "SolverError", "build_sheet"]

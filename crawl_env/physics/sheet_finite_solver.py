@@ -61,8 +61,7 @@ CHORD, NEWTON, HALVINGS, FAILED = 0, 1, 2, 3
 @numba.njit(cache=True)
 def _translate_to_balance(mesh, omega, u, u_old, w):
     """Translate ``u`` so that ``sum_i w_i(u) (u_i - u_old_i) = 0``; False if inverted."""
-    triangles, gradients, areas, element_band = mesh
-    if not current_weights(triangles, gradients, areas, element_band, omega, u, w):
+    if not current_weights(mesh, omega, u, w):
         return False
     total = 0.0
     shift_x = 0.0
@@ -112,26 +111,7 @@ def _precondition(precond, friction, factor, factor_friction, r, work, shift, du
 
 @numba.njit(cache=True)
 def _chord(
-    mesh,
-    material,
-    precond,
-    sx,
-    sy,
-    omega,
-    friction,
-    factor,
-    factor_friction,
-    u_old,
-    dt,
-    tol,
-    u,
-    r,
-    w,
-    du,
-    work,
-    shift,
-    f_prev,
-    step,
+    mesh, material, bands, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch
 ):
     """Phase 1 from ``u = u_old``; returns the iterations, negative if it gave up.
 
@@ -140,33 +120,17 @@ def _chord(
     and ``step`` the last change of ``u``, ``u += f - gamma (step + df)``,
     ``gamma = df . f / df . df``.
     """
-    triangles, gradients, areas, element_band = mesh
-    lame_mu, lame_lambda = material
+    r, w, du, _, work, shift, f_prev, step = scratch
     u[:] = u_old
     previous = np.inf
     for it in range(1, MAX_CHORD_ITER + 1):
-        if not residual(
-            triangles,
-            gradients,
-            areas,
-            element_band,
-            lame_mu,
-            lame_lambda,
-            sx,
-            sy,
-            omega,
-            u,
-            u_old,
-            1.0 / dt,
-            r,
-            w,
-        ):
+        if not residual(mesh, material, bands, u, u_old, 1.0 / dt, r, w):
             return -it
         _precondition(precond, friction, factor, factor_friction, r, work, shift, du)
         norm = np.abs(du).max()
         if norm <= tol:
             u += du
-            return it if _translate_to_balance(mesh, omega, u, u_old, w) else -it
+            return it if _translate_to_balance(mesh, bands[2], u, u_old, w) else -it
         if not norm < CHORD_MAX_RATE * previous:
             return -it
         if it == 1:  # no secant yet (and the history buffers hold no values)
@@ -189,46 +153,15 @@ def _chord(
 
 
 @numba.njit(cache=True)
-def _newton(mesh, material, sx, sy, omega, u_old, dt, tol, p, u, r, w, du, trial, band, pivots):
+def _newton(mesh, material, bands, u_old, dt, tol, p, u, scratch, band, pivots):
     """Phase 2 from ``u = u_old``; returns the iterations, negative if it failed."""
-    triangles, gradients, areas, element_band = mesh
-    lame_mu, lame_lambda = material
+    r, w, du, trial = scratch[:4]
     u[:] = u_old
     for it in range(1, MAX_NEWTON_ITER + 1):
-        if not residual(
-            triangles,
-            gradients,
-            areas,
-            element_band,
-            lame_mu,
-            lame_lambda,
-            sx,
-            sy,
-            omega,
-            u,
-            u_old,
-            1.0 / dt,
-            r,
-            w,
-        ):
+        if not residual(mesh, material, bands, u, u_old, 1.0 / dt, r, w):
             return -it
         band[:] = 0.0
-        tangent(
-            triangles,
-            gradients,
-            areas,
-            element_band,
-            lame_mu,
-            lame_lambda,
-            sx,
-            sy,
-            omega,
-            u,
-            u_old,
-            1.0 / dt,
-            band,
-            p,
-        )
+        tangent(mesh, material, bands, u, u_old, 1.0 / dt, band, p)
         if not lu_factor_band(band, p, pivots):
             return -it
         for i in range(du.shape[0]):
@@ -238,7 +171,7 @@ def _newton(mesh, material, sx, sy, omega, u_old, dt, tol, p, u, r, w, du, trial
         for _ in range(MAX_LINE_HALVINGS):
             for i in range(u.shape[0]):
                 trial[i] = u[i] + scale * du[i]
-            if current_weights(triangles, gradients, areas, element_band, omega, trial, w):
+            if current_weights(mesh, bands[2], trial, w):
                 break
             scale *= 0.5
         else:
@@ -248,42 +181,32 @@ def _newton(mesh, material, sx, sy, omega, u_old, dt, tol, p, u, r, w, du, trial
         if not np.isfinite(norm):
             return -it
         if norm <= tol:
-            return it if _translate_to_balance(mesh, omega, u, u_old, w) else -it
+            return it if _translate_to_balance(mesh, bands[2], u, u_old, w) else -it
     return -MAX_NEWTON_ITER
 
 
 @numba.njit(cache=True)
-def _step_sheet(
-    mesh,
-    material,
-    precond,
-    p,
-    sx,
-    sy,
-    omega,
-    friction,
-    factor,
-    factor_friction,
-    u_old,
-    dt,
-    tol,
-    u,
-    stats,
-):
-    """One sheet's step (arguments: one row of :func:`finite_step`'s), into ``u``."""
+def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stats):
+    """One sheet's step into ``u`` (``shared`` and one row of each array of
+    :func:`finite_step`)."""
     n = u.shape[0]
-    r, du, trial, start = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    f_prev, step, shift = np.empty(n), np.empty(n), np.empty(n)
-    w = np.empty(n // 2)
-    work = np.empty(factor.shape[0])
+    scratch = (
+        np.empty(n),  # r
+        np.empty(n // 2),  # w
+        np.empty(n),  # du
+        np.empty(n),  # trial
+        np.empty(factor.shape[0]),  # work
+        np.empty(n),  # shift
+        np.empty(n),  # f_prev
+        np.empty(n),  # step
+    )
+    mesh, material, precond, p, dt, tol = shared
     stats[:] = 0
     its = _chord(
         mesh,
         material,
+        bands,
         precond,
-        sx,
-        sy,
-        omega,
         friction,
         factor,
         factor_friction,
@@ -291,26 +214,19 @@ def _step_sheet(
         dt,
         tol,
         u,
-        r,
-        w,
-        du,
-        work,
-        shift,
-        f_prev,
-        step,
+        scratch,
     )
     stats[CHORD] = abs(its)
     if its > 0:
         return
     band, pivots = np.empty((n, 3 * p + 1)), np.empty(n, dtype=np.int64)
+    start = np.empty(n)
     for halvings in range(MAX_HALVINGS + 1):
         h = dt / 2**halvings
         stats[HALVINGS] = halvings
         start[:] = u_old
         for _ in range(2**halvings):
-            its = _newton(
-                mesh, material, sx, sy, omega, start, h, tol, p, u, r, w, du, trial, band, pivots
-            )
+            its = _newton(mesh, material, bands, start, h, tol, p, u, scratch, band, pivots)
             stats[NEWTON] += abs(its)
             if its < 0:
                 break
@@ -322,49 +238,38 @@ def _step_sheet(
 
 
 @numba.njit(cache=True)
-def _serial(
-    mesh,
-    material,
-    precond,
-    p,
-    sx,
-    sy,
-    omega,
-    friction,
-    factors,
-    factor_friction,
-    u_old,
-    dt,
-    tol,
-    u_new,
-    stats,
-):
-    for s in range(u_old.shape[0]):
-        _step_sheet(
-            mesh,
-            material,
-            precond,
-            p,
-            sx[s],
-            sy[s],
-            omega[s],
-            friction[s],
-            factors[s],
-            factor_friction[s],
-            u_old[s],
-            dt,
-            tol,
-            u_new[s],
-            stats[s],
-        )
+def _step_row(shared, sheets, s):
+    sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats = sheets
+    bands = (sx[s], sy[s], omega[s])
+    _step_sheet(
+        shared, bands, friction[s], factors[s], factor_friction[s], u_old[s], u_new[s], stats[s]
+    )
+
+
+@numba.njit(cache=True)
+def _serial(shared, sheets):
+    for s in range(sheets[0].shape[0]):
+        _step_row(shared, sheets, s)
 
 
 @numba.njit(cache=True, parallel=True)
 def _parallel(
-    mesh,
-    material,
-    precond,
+    triangles,
+    gradients,
+    areas,
+    element_band,
+    lame_mu,
+    lame_lambda,
+    stiffness_band,
+    band_shift,
+    gather_index,
+    gather_value,
+    scatter_index,
+    scatter_value,
+    split,
     p,
+    dt,
+    tol,
     sx,
     sy,
     omega,
@@ -372,78 +277,45 @@ def _parallel(
     factors,
     factor_friction,
     u_old,
-    dt,
-    tol,
     u_new,
     stats,
 ):
+    # Flat arguments: numba's parallel loops cannot capture tuples of arrays.
     for s in numba.prange(u_old.shape[0]):
-        _step_sheet(
-            mesh,
-            material,
-            precond,
-            p,
-            sx[s],
-            sy[s],
-            omega[s],
-            friction[s],
-            factors[s],
-            factor_friction[s],
-            u_old[s],
-            dt,
-            tol,
-            u_new[s],
-            stats[s],
+        mesh = (triangles, gradients, areas, element_band)
+        precond = (
+            stiffness_band,
+            band_shift,
+            gather_index,
+            gather_value,
+            scatter_index,
+            scatter_value,
+            split,
         )
+        shared = (mesh, (lame_mu, lame_lambda), precond, p, dt, tol)
+        sheets = (sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats)
+        _step_row(shared, sheets, s)
 
 
-def finite_step(
-    mesh,
-    material,
-    precond,
-    p,
-    sx,
-    sy,
-    omega,
-    friction,
-    factors,
-    factor_friction,
-    u_old,
-    dt,
-    tol,
-    u_new,
-    stats,
-) -> None:
+def finite_step(shared: tuple, sheets: tuple) -> None:
     """One backward-Euler step of every sheet of a batch (see the module docstring).
 
-    ``mesh``: ``(triangles, gradients, areas, element_band)``; ``material``: Lame
-    ``(mu, lambda)``; ``precond``: the linear sheet's ``(stiffness_band, band_shift,
-    gather_index, gather_value, scatter_index, scatter_value)`` and whether the mirror
-    basis splits the system in two blocks (even ``ny``); ``p``: dof half-bandwidth
-    of the tangent. Per sheet (leading axis ``batch``): ``sx``, ``sy``, ``omega``,
-    ``friction`` ``(batch, n_bands)``: the diagonal of ``F_c^-1``, the weight factors
-    ``mu m / 3`` and the floored multipliers ``m`` (the key of the cached factor
-    ``factors[s]``, ``factor_friction[s]``); ``u_old``, ``u_new`` ``(batch, n_dofs)``;
-    ``tol``: ``newton_tol * length``. ``stats`` ``(batch, 4)`` receives the chord and
-    Newton iterations, the halvings and a failure flag. Batches of ``PARALLEL_MIN_BATCH``
-    or more sheets are spread over the CPU cores (each sheet is independent, so the result
-    is the same).
+    ``shared = (mesh, material, precond, p, dt, tol)``: ``mesh``, ``material`` as in
+    ``sheet_hyper``; ``precond`` the linear sheet's ``(stiffness_band, band_shift,
+    gather_index, gather_value, scatter_index, scatter_value)`` and whether the mirror basis
+    splits the system in two blocks (even ``ny``); ``p`` the dof half-bandwidth of the
+    tangent; ``dt`` the step; ``tol = newton_tol * length``.
+
+    ``sheets = (sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats)``,
+    each with a leading ``batch`` axis: ``(batch, n_bands)`` the diagonal of ``F_c^-1``,
+    the weight factors ``mu m / 3`` and the floored multipliers ``m`` (the key of the
+    cached factor ``factors[s]``, ``factor_friction[s]``); ``(batch, n_dofs)`` the old and
+    new displacements; ``stats`` ``(batch, 4)`` receives the chord and Newton iterations,
+    the halvings and a failure flag. Batches of ``PARALLEL_MIN_BATCH`` or more sheets are
+    spread over the CPU cores (each sheet is independent, so the result is the same).
     """
-    kernel = _parallel if u_old.shape[0] >= PARALLEL_MIN_BATCH else _serial
-    kernel(
-        mesh,
-        material,
-        precond,
-        p,
-        sx,
-        sy,
-        omega,
-        friction,
-        factors,
-        factor_friction,
-        u_old,
-        dt,
-        tol,
-        u_new,
-        stats,
-    )
+    if sheets[0].shape[0] < PARALLEL_MIN_BATCH:
+        _serial(shared, sheets)
+    else:
+        mesh, material, precond, p, dt, tol = shared
+        _parallel(*mesh, *material, *precond, p, dt, tol, *sheets)

@@ -18,6 +18,11 @@ Numba kernels over the mesh of ``sheet_mesh`` (numpy/numba only). Notation, per 
   node ``i`` carries the weight ``w_i = sum_e omega_e a_e``, ``omega_e`` = ``mu m / 3``
   of the element's band (friction multiplier ``m``, already floored).
 
+Arguments come in tuples: ``mesh = (triangles, gradients, areas, element_band)`` (see
+``sheet_mesh.SheetMesh``), ``material = (mu, lambda)`` and, per band, ``bands = (sx, sy,
+omega)``: the diagonal of ``F_c^-1`` (``1 / c_x``, ``1 / c_y``) and the friction weight
+factor ``mu m / 3``, each ``(n_bands,)``.
+
 The backward-Euler residual of a step of length ``dt`` from ``u_old`` is
 ``R(u) = W(u) (u - u_old) / dt + dPi/du``; its consistent tangent is
 ``dR/du = W/dt + K_T + T`` with the elastic tangent, per node pair ``(k, m)``,
@@ -38,8 +43,9 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, inline="always")
-def _elastic_gradient(triangles, gradients, e, u, sx, sy):
+def _elastic_gradient(mesh, e, u, sx, sy):
     """``F_e = F diag(sx, sy)`` of element ``e`` as ``(f00, f01, f10, f11)`` (row-major)."""
+    triangles, gradients = mesh[0], mesh[1]
     h00 = h01 = h10 = h11 = 0.0
     for k in range(3):
         node = triangles[e, k]
@@ -53,35 +59,21 @@ def _elastic_gradient(triangles, gradients, e, u, sx, sy):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def residual(
-    triangles,
-    gradients,
-    areas,
-    element_band,
-    lame_mu,
-    lame_lambda,
-    sx,
-    sy,
-    omega,
-    u,
-    u_old,
-    inv_dt,
-    r,
-    w,
-):
+def residual(mesh, material, bands, u, u_old, inv_dt, r, w):
     """Fill ``r`` ``(n_dofs,)`` with ``R(u)`` and ``w`` ``(n_nodes,)`` with the weights.
 
-    ``sx``, ``sy``, ``omega``: ``(n_bands,)`` diagonal of ``F_c^-1`` (``1 / c_x``,
-    ``1 / c_y``) and friction weight factors ``mu m / 3`` of each band. Returns False,
-    leaving ``r`` unusable, if an element is inverted or degenerate (``det F <= 0``), where
-    the energy is not defined.
+    Returns False, leaving ``r`` unusable, if an element is inverted or degenerate
+    (``det F <= 0``), where the energy is not defined.
     """
+    triangles, gradients, areas, element_band = mesh
+    lame_mu, lame_lambda = material
+    sx, sy, omega = bands
     r[:] = 0.0
     w[:] = 0.0
     for e in range(triangles.shape[0]):
         b = element_band[e]
         s1, s2 = sx[b], sy[b]
-        f00, f01, f10, f11 = _elastic_gradient(triangles, gradients, e, u, s1, s2)
+        f00, f01, f10, f11 = _elastic_gradient(mesh, e, u, s1, s2)
         jac = f00 * f11 - f01 * f10
         if not jac > 0.0:
             return False
@@ -107,15 +99,16 @@ def residual(
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def current_weights(triangles, gradients, areas, element_band, omega, u, w):
+def current_weights(mesh, omega, u, w):
     """Fill ``w`` ``(n_nodes,)`` with the friction weights ``omega`` times current areas.
 
     ``omega``: ``(n_bands,)``; with ``1/3`` the weights are the lumped current areas.
     Returns False if an element is inverted or degenerate (``det F <= 0``).
     """
+    triangles, _, areas, element_band = mesh
     w[:] = 0.0
     for e in range(triangles.shape[0]):
-        f00, f01, f10, f11 = _elastic_gradient(triangles, gradients, e, u, 1.0, 1.0)
+        f00, f01, f10, f11 = _elastic_gradient(mesh, e, u, 1.0, 1.0)
         jac = f00 * f11 - f01 * f10
         if not jac > 0.0:
             return False
@@ -126,22 +119,7 @@ def current_weights(triangles, gradients, areas, element_band, omega, u, w):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def tangent(
-    triangles,
-    gradients,
-    areas,
-    element_band,
-    lame_mu,
-    lame_lambda,
-    sx,
-    sy,
-    omega,
-    u,
-    u_old,
-    inv_dt,
-    out,
-    p,
-):
+def tangent(mesh, material, bands, u, u_old, inv_dt, out, p):
     """Add the consistent tangent ``dR/du`` to ``out`` in banded column storage.
 
     ``out[j, 2 p + i - j] = dR_i/du_j``, shape ``(n_dofs, 3 p + 1)`` with ``p`` the dof
@@ -149,13 +127,16 @@ def tangent(
     as for :func:`residual`, whose ``R`` this differentiates exactly; no element may be
     inverted.
     """
+    triangles, gradients, areas, element_band = mesh
+    lame_mu, lame_lambda = material
+    sx, sy, omega = bands
     g = np.empty((3, 2))
     h = np.empty((3, 2))
     dofs = np.empty(6, dtype=np.int64)
     for e in range(triangles.shape[0]):
         b = element_band[e]
         s1, s2 = sx[b], sy[b]
-        f00, f01, f10, f11 = _elastic_gradient(triangles, gradients, e, u, s1, s2)
+        f00, f01, f10, f11 = _elastic_gradient(mesh, e, u, s1, s2)
         jac = f00 * f11 - f01 * f10
         inv = 1.0 / jac
         for k in range(3):
@@ -184,13 +165,13 @@ def tangent(
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def weighted_centroids(triangles, gradients, areas, element_band, nodes, omega, u, out):
+def weighted_centroids(mesh, nodes, omega, u, out):
     """Current-area friction-weighted centroids ``out`` ``(batch, 2)`` of ``u`` ``(batch,
     n_dofs)`` with weight factors ``omega`` ``(batch, n_bands)``; False if any element of
     any sheet is inverted."""
     w = np.empty(nodes.shape[0])
     for s in range(u.shape[0]):
-        if not current_weights(triangles, gradients, areas, element_band, omega[s], u[s], w):
+        if not current_weights(mesh, omega[s], u[s], w):
             return False
         total = 0.0
         cx = 0.0
