@@ -92,7 +92,7 @@ class SheetEnv(SingleBodyEnv):
     | ``youngs_modulus``    | 1.0       | ``E``                                                    |
     | ``poisson_ratio``     | 0.3       | ``nu`` in ``(-1, 0.5)``                                  |
     | ``mu``                | 1.0       | friction per unit area of a band in contact              |
-    | ``max_contraction``   | 0.1       | eigenstrain of a fully contracted band                   |
+    | ``max_contraction``   | 0.1       | eigenstrain of a fully contracted band (finite: <= 0.5)  |
     | ``friction_control``  | True      | actions also set band friction                           |
     | ``min_friction``      | 0.0       | multiplier of a fully lifted band (solver floor 1e-3)    |
     | ``dt``                | 0.05      | step, i.e. ``0.05 mu L^2 / E`` at the defaults           |

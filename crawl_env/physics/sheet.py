@@ -55,6 +55,7 @@ from crawl_env.physics.sheet_mesh import (
 FRICTION_FLOOR = 1e-3  # smallest friction multiplier the solver uses, relative to mu
 KINEMATICS = ("linear", "finite")  # small strain (this module) or finite strain (sheet_finite)
 CONTRACTIONS = ("isotropic", "isochoric")  # F_c = (1 - eps) I or diag(1 - eps, 1 / (1 - eps))
+FINITE_MAX_CONTRACTION = 0.5  # the finite-strain solver is tested up to here (bang-bang, lifted)
 
 
 def _two_per_row(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
@@ -106,7 +107,8 @@ class SheetParams:
         poisson_ratio: ``nu`` in ``(-1, 0.5)``.
         mu: friction per unit area and unit velocity of a band in full contact, ``> 0``.
         dt: time step, ``> 0``; the viscous time is ``mu L^2 / E``.
-        max_contraction: eigenstrain of a fully contracted band, in ``[0, 1)``.
+        max_contraction: eigenstrain of a fully contracted band, in ``[0, 1)`` (``[0, 0.5]``
+            with finite kinematics).
         min_friction: friction multiplier of a fully lifted band, in ``[0, 1]`` (the solver
             still floors it at ``FRICTION_FLOOR``).
         kinematics: ``"linear"`` (small strain, :class:`Sheet`) or ``"finite"`` (neo-Hookean,
@@ -149,6 +151,11 @@ class SheetParams:
                 raise ValueError(f"{name} must be one of {choices}, got {getattr(self, name)!r}")
         if self.contraction == "isochoric" and self.kinematics != "finite":
             raise ValueError("contraction='isochoric' needs kinematics='finite'")
+        if self.kinematics == "finite" and self.max_contraction > FINITE_MAX_CONTRACTION:
+            raise ValueError(
+                f"max_contraction must be in [0, {FINITE_MAX_CONTRACTION}] with kinematics="
+                f"'finite' (the solver's tested range), got {self.max_contraction}"
+            )
         check_real("newton_tol", self.newton_tol, low=1e-15, high=1e-3)
 
     @property

@@ -222,14 +222,14 @@ def test_batched_and_parallel_steps_equal_single_steps():
 
 def test_all_bands_lifted_and_large_contractions_stay_finite_without_warnings():
     for ny in (6, 5):  # with and without the mirror basis
-        sheet = finite(nx=6, ny=ny, n_bands=3, max_contraction=0.4)
+        sheet = finite(nx=6, ny=ny, n_bands=3, max_contraction=0.5)
         rng = np.random.default_rng(ny)
         u = np.zeros(sheet.n_dofs)
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             for _ in range(40):
                 lifted = rng.integers(0, 2, 3) * 1.0
-                u = sheet.step(u, 0.4 * rng.integers(0, 2, 3), lifted)
+                u = sheet.step(u, 0.5 * rng.integers(0, 2, 3), lifted)
                 assert np.isfinite(u).all()
         assert np.all(sheet.floored_friction(np.zeros(3)) == FRICTION_FLOOR)
 
