@@ -77,15 +77,16 @@ class FiniteSheet(Sheet):
         self._factor_friction = np.zeros((0, params.n_bands))
         self.last_stats = np.zeros((0, 4), dtype=np.int64)
 
-    def contraction_factors(self, contraction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Diagonal ``(c_x, c_y)`` of ``F_c``, each ``(..., n_bands)``, of band eigenstrains."""
+    def inverse_contraction(self, contraction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Diagonal ``(1 / c_x, 1 / c_y)`` of ``F_c^-1``, each ``(..., n_bands)``, of band
+        eigenstrains ``contraction`` (``F_e = F F_c^-1``; read-only, may share memory)."""
         stretch = 1.0 - np.asarray(contraction, dtype=np.float64)
-        if self.params.contraction == "isochoric":
-            return stretch, 1.0 / stretch
-        return stretch, stretch.copy()
+        inverse = 1.0 / stretch
+        return (inverse, stretch) if self.params.contraction == "isochoric" else (inverse, inverse)
 
     def _weight_factors(self, friction: np.ndarray) -> np.ndarray:
-        return self.params.mu * self.floored_friction(friction) / 3.0
+        """``mu m / 3`` of the floored multipliers: a node's share of an element's weight."""
+        return self.floored_friction(friction) * (self.params.mu / 3.0)
 
     def step_batch(
         self, u: np.ndarray, contraction: np.ndarray, friction: np.ndarray
@@ -101,14 +102,14 @@ class FiniteSheet(Sheet):
         if self._factors.shape[0] < batch:  # one cached preconditioner factor per sheet
             self._factors = np.zeros((batch, *self._stiffness_band.shape))
             self._factor_friction = np.full((batch, self.params.n_bands), np.nan)
-        cx, cy = self.contraction_factors(np.reshape(contraction, (batch, -1)))
-        friction = np.ascontiguousarray(self.floored_friction(np.reshape(friction, (batch, -1))))
+        sx, sy = self.inverse_contraction(np.reshape(contraction, (batch, -1)))
+        friction = self.floored_friction(np.reshape(friction, (batch, -1)))
         u_new = np.empty_like(u)
         self.last_stats = np.zeros((batch, 4), dtype=np.int64)
         sheets = (
-            1.0 / cx,
-            1.0 / cy,
-            self.params.mu * friction / 3.0,
+            sx,
+            sy,
+            friction * (self.params.mu / 3.0),
             friction,
             self._factors,
             self._factor_friction,
@@ -133,14 +134,17 @@ class FiniteSheet(Sheet):
     def contact_centroid(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """Current-area friction-weighted centroid ``(..., 2)``; ``friction: (..., n_bands)``."""
         u = np.asarray(u, dtype=np.float64)
-        lead = u.shape[:-1]
-        omega = np.broadcast_to(self._weight_factors(friction), (*lead, self.params.n_bands))
-        out = np.empty((int(np.prod(lead)), 2))
+        lead, n_bands = u.shape[:-1], self.params.n_bands
+        omega = self._weight_factors(friction)
+        if omega.shape[:-1] != lead:
+            omega = np.broadcast_to(omega, (*lead, n_bands))
+        flat_u = np.ascontiguousarray(u.reshape(-1, self.n_dofs))
+        out = np.empty((flat_u.shape[0], 2))
         if not weighted_centroids(
             self._mesh_arrays,
             self.mesh.nodes,
-            np.ascontiguousarray(omega.reshape(-1, self.params.n_bands)),
-            np.ascontiguousarray(u.reshape(-1, self.n_dofs)),
+            np.ascontiguousarray(omega.reshape(-1, n_bands)),
+            flat_u,
             out,
         ):
             raise ValueError("u inverts an element: the current area is not positive")
@@ -172,8 +176,7 @@ class FiniteSheet(Sheet):
 
     def _arguments(self, u, u_old, contraction, friction) -> tuple:
         """``(mesh, material, bands, u, u_old, 1 / dt)`` of the ``sheet_hyper`` kernels."""
-        cx, cy = self.contraction_factors(contraction)
-        bands = (1.0 / cx, 1.0 / cy, self._weight_factors(friction))
+        bands = (*self.inverse_contraction(contraction), self._weight_factors(friction))
         u, u_old = np.asarray(u, dtype=np.float64), np.asarray(u_old, dtype=np.float64)
         return self._mesh_arrays, self.lame, bands, u, u_old, 1.0 / self.params.dt
 

@@ -46,6 +46,7 @@ from crawl_env.physics.sheet_banded import (
     solve_two_blocks,
 )
 from crawl_env.physics.sheet_hyper import current_weights, residual, tangent
+from crawl_env.physics.worm import _max_abs  # max |v_i| without a temporary, NaN-aware
 
 CHORD_MAX_RATE = 0.5  # a slower contraction of the chord iteration switches to Newton
 MAX_CHORD_ITER = 30
@@ -127,7 +128,7 @@ def _chord(
         if not residual(mesh, material, bands, u, u_old, 1.0 / dt, r, w):
             return -it
         _precondition(precond, friction, factor, factor_friction, r, work, shift, du)
-        norm = np.abs(du).max()
+        norm = _max_abs(du)
         if norm <= tol:
             u += du
             return it if _translate_to_balance(mesh, bands[2], u, u_old, w) else -it
@@ -177,7 +178,7 @@ def _newton(mesh, material, bands, u_old, dt, tol, p, u, scratch, band, pivots):
         else:
             return -it
         u[:] = trial
-        norm = scale * np.abs(du).max()
+        norm = scale * _max_abs(du)
         if not np.isfinite(norm):
             return -it
         if norm <= tol:

@@ -26,7 +26,8 @@ def energy(sheet: FiniteSheet, u: np.ndarray, contraction: np.ndarray) -> float:
     mesh, (mu, lam) = sheet.mesh, sheet.lame
     x = sheet.positions(u)[mesh.triangles]  # (n_elements, 3, 2)
     grad_x = np.einsum("eki,ekj->eij", x, mesh.gradients)  # F = dx/dX
-    cx, cy = sheet.contraction_factors(contraction[mesh.element_band])
+    cx = 1.0 - contraction[mesh.element_band]  # F_c = diag(cx, cy)
+    cy = 1.0 / cx if sheet.params.contraction == "isochoric" else cx
     fe = grad_x / np.stack([cx, cy], axis=-1)[:, None, :]
     jac = np.linalg.det(fe)
     w = (
