@@ -78,7 +78,7 @@ def row(r: dict) -> str:
         reached = f"{r['reached'][0] // 1000}k, {r['reached'][1]:.0f} s"
     return (
         f"| `{r['config']}.yaml` | {r['seed']} | {r['timesteps'] // 1000}k"
-        f" | {r['wall_clock']:.0f} s | {r['speed']:.3f} | {r['baseline']:.3f}"
+        f" | {r['wall_clock']:.0f} s | {r['speed']:.4g} | {r['baseline']:.4g}"
         f" | {r['ratio']:.3f} | {r['target']:g}"
         f" | {100 * r['verify']:.1f}% | {reached} | {'yes' if met else '**no**'} |"
     )

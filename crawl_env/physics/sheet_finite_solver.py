@@ -9,18 +9,19 @@ One step of length ``dt`` from ``u_old`` solves ``R(u) = W(u) (u - u_old) / dt +
    factor in the mirror basis (``sheet_banded``) is reused, and cached per sheet while
    the friction multipliers do not change. ``P`` is the tangent of ``R`` at the reference
    state, so the iteration contracts at a rate of the order of the strain (measured: about
-   0.1 at the default ``max_contraction = 0.1``): a step costs a few residuals and
-   triangular solves and no assembly.
+   0.1 at the default ``max_contraction = 0.1``), further accelerated by a secant
+   (depth-one Anderson) correction: a step costs a few residuals and triangular solves and
+   no assembly (about 7 at the defaults).
 2. **Newton's method on the consistent tangent** (``sheet_hyper.tangent``: elasticity,
    friction and the friction weights' dependence on the configuration; banded LU with
-   partial pivoting, as the tangent need not be definite), when
-   the chord iteration contracts slower than ``CHORD_MAX_RATE`` per iteration or inverts
-   an element (large strains, or lifted bands whose geometric stiffness ``P`` lacks). A
-   Newton update that would invert an element is halved until it does not.
+   partial pivoting, as the tangent need not be definite), when the chord iteration
+   contracts slower than ``CHORD_MAX_RATE`` per iteration or inverts an element (large
+   strains, or lifted bands whose geometric stiffness ``P`` lacks). A Newton update that
+   would invert an element is halved until it does not.
 
 Both phases stop after the first update ``du`` with ``|du|_max <= newton_tol * length``
-(the error left after it is smaller still: the updates contract). A step
-that Newton cannot solve is retried as 2, 4, ... backward-Euler substeps, up to
+(the error left after it is smaller still: the updates contract). A step that Newton
+cannot solve is retried as 2, 4, ... backward-Euler substeps, up to
 ``2**MAX_HALVINGS``; beyond that the sheet is flagged as failed (never a silently wrong
 state).
 
