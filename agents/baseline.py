@@ -2,7 +2,9 @@
 
 * Worm envs: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
 * Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
-  timing (steps per half cycle) and the rear/front split searched.
+  timing (steps per half cycle) and the rear/front split searched; without friction control
+  (``friction_control=False``, nothing can be lifted) the two-band cycle
+  (``agents.gaits.two_band_action``) with its period, phase and amplitude searched.
 
 ``best_for`` / ``speed_for`` pick the family from the env id's body (``crawl_env.body_of``).
 
@@ -23,11 +25,14 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from agents.gaits import rollout_inchworm, rollout_wave
+from agents.gaits import rollout_inchworm, rollout_two_band, rollout_wave
 from agents.runfiles import write_json
 from crawl_env import body_of
 
 INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
+TWO_BAND_PERIODS = (2, 3, 4, 5, 6, 8, 10, 12, 14, 16, 20, 24, 32, 40)  # control steps
+TWO_BAND_PHASES = tuple(np.pi * k / 8 for k in range(-7, 9))  # the front band's lag
+TWO_BAND_AMPLITUDES = (0.25, 0.5, 0.75, 1.0)  # fraction of max_contraction
 
 
 def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
@@ -41,6 +46,11 @@ def sheet_steps(seconds: float, env_kwargs: dict) -> tuple[int, int]:
     """``(control steps in seconds, n_bands)`` of a Sheet-v0 configured by kwargs."""
     params = gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params
     return int(round(seconds / params.dt)), params.n_bands
+
+
+def sheet_dt(env_kwargs: dict) -> float:
+    """The control interval ``dt`` of a Sheet-v0 configured by kwargs."""
+    return gym.make("crawl_env/Sheet-v0", **env_kwargs).unwrapped.params.dt
 
 
 def default_grid(env_kwargs: dict, n_omegas: int = 20, n_ks: int = 49) -> tuple[list, list]:
@@ -127,16 +137,51 @@ def inchworm_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
     return rows
 
 
+def two_band_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list[dict]:
+    """Every two-band cycle of the ``TWO_BAND_*`` grid, run as one native vector env."""
+    env_kwargs = env_kwargs or {}
+    dt = sheet_dt(env_kwargs)
+    n_steps = int(round(seconds / dt))
+    grid = [
+        (period, phase, amplitude)
+        for period in TWO_BAND_PERIODS
+        for phase in TWO_BAND_PHASES
+        for amplitude in TWO_BAND_AMPLITUDES
+    ]
+    periods, phases, amplitudes = (np.array(column) for column in zip(*grid, strict=True))
+    displacement = rollout_two_band(
+        n_steps, periods, phases, amplitudes, env_kwargs, num_envs=len(grid)
+    )
+    return [
+        {
+            "period_steps": int(p),
+            "phase": float(f),
+            "amplitude": float(a),
+            "displacement": float(d),
+            "speed": float(d / (n_steps * dt)),
+        }
+        for p, f, a, d in zip(periods, phases, amplitudes, displacement, strict=True)
+    ]
+
+
 def best_for(env_id: str, env_kwargs: dict) -> dict:
     """The best open-loop gait of the env's family (a few seconds of rollouts)."""
-    if body_of(env_id) == "sheet":
+    if body_of(env_id) == "sheet" and env_kwargs.get("friction_control", True):
         rows = inchworm_grid(env_kwargs)
         return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
+    if body_of(env_id) == "sheet":
+        rows = two_band_grid(env_kwargs)
+        return {"kind": "sheet-two-band", **max(rows, key=lambda row: row["speed"])}
     return {"kind": "worm-wave", **best_gait(env_kwargs)}
 
 
 def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
     """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
+    if gait.get("kind") == "sheet-two-band":
+        dt = sheet_dt(env_kwargs)
+        n_steps = int(round(seconds / dt))
+        args = (gait["period_steps"], gait["phase"], gait["amplitude"])
+        return float(rollout_two_band(n_steps, *args, env_kwargs)[0] / (n_steps * dt))
     if body_of(env_id) == "sheet":
         n_steps, _ = sheet_steps(seconds, env_kwargs)
         return rollout_inchworm(
@@ -151,6 +196,11 @@ def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> floa
 
 def describe(gait: dict) -> str:
     """The gait's family and parameters, e.g. ``wave omega=31.42 rad/s, k=9.16 rad/L``."""
+    if gait.get("kind") == "sheet-two-band":
+        return (
+            f"two-band cycle: period {gait['period_steps']} steps, front lagging by "
+            f"{gait['phase'] / np.pi:+.3f} pi, amplitude {gait['amplitude']:g} max_contraction"
+        )
     if gait.get("kind") == "sheet-inchworm":
         return (
             f"inchworm: contract {gait['contract_steps']}, relax {gait['relax_steps']} "
@@ -159,7 +209,8 @@ def describe(gait: dict) -> str:
     return f"wave omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
 
 
-GAIT_PARAMETERS = ("kind", "omega", "k", "contract_steps", "relax_steps", "rear_bands")
+GAIT_PARAMETERS = ("kind", "omega", "k", "contract_steps", "relax_steps", "rear_bands",
+                   "period_steps", "phase", "amplitude")  # fmt: skip
 
 
 def units(env_id: str) -> tuple[str, str]:
@@ -249,17 +300,32 @@ def run_worm_wave(omegas, ks, seconds: float, out: Path, env_kwargs: dict | None
 
 def run_sheet_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-inchworm`` job: CSV of every timing and the best as JSON."""
-    out.mkdir(parents=True, exist_ok=True)
     rows = inchworm_grid(env_kwargs, seconds)
-    with open(out / "sheet_inchworm_grid.csv", "w", newline="") as stream:
+    return write_sheet_grid("sheet-inchworm", rows, seconds, out, env_kwargs)
+
+
+def run_sheet_two_band(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline sheet-two-band`` job: CSV of every cycle and the best as JSON."""
+    rows = two_band_grid(env_kwargs, seconds)
+    return write_sheet_grid("sheet-two-band", rows, seconds, out, env_kwargs)
+
+
+def write_sheet_grid(
+    kind: str, rows: list[dict], seconds: float, out: Path, env_kwargs: dict | None
+) -> dict:
+    """Write ``<kind>_grid.csv`` (every row) and ``<kind>_best.json`` (the fastest) in
+    ``out`` (dashes as underscores); return the best."""
+    out.mkdir(parents=True, exist_ok=True)
+    name = kind.replace("-", "_")
+    with open(out / f"{name}_grid.csv", "w", newline="") as stream:
         writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     best = {
-        "kind": "sheet-inchworm",
+        "kind": kind,
         **max(rows, key=lambda row: row["speed"]),
         "seconds": seconds,
         "env_kwargs": env_kwargs or {},
     }
-    (out / "sheet_inchworm_best.json").write_text(json.dumps(best, indent=2))
+    (out / f"{name}_best.json").write_text(json.dumps(best, indent=2))
     return best

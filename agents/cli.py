@@ -4,8 +4,10 @@
     crawl train --resume runs/Worm-v0-seed0-...  # continue an interrupted run
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
+    crawl baseline sheet-two-band                # finite sheet, no lifting: two-band cycles
     crawl optimize worm-periodic                 # the optimal periodic gait (the yardstick)
-    crawl paper example1 | example2              # the paper's figures (agents/paper/)
+    crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
+    crawl paper optimum                          # the optimal gait against K and max_moment
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
@@ -28,6 +30,8 @@ from agents.runfiles import wrote
 PAPER_EXAMPLES = {
     "example1": "agents.paper.example1",  # the contractile sheet (Example 1)
     "example2": "agents.paper.example2",  # the worm sweep figure (Example 2)
+    "theory": "agents.paper.theory",  # finite-strain sheet: net displacement per cycle
+    "optimum": "agents.paper.optimum",  # the worm's optimal gait against K and max_moment
 }
 
 
@@ -147,38 +151,57 @@ def add_baseline_parser(subparsers) -> None:
     )
     wave.add_argument("--out", default="runs/baseline", help="output dir (default: runs/baseline)")
     wave.set_defaults(command=run_baseline)
-    inchworm = kinds.add_parser(
+    add_sheet_baseline(
+        kinds,
         "sheet-inchworm",
-        help="the sheet's inchworm with its timing (steps per half cycle) and split searched",
-        parents=[common],
+        "the sheet's inchworm with its timing (steps per half cycle) and split searched",
+        {},
+        common,
     )
-    inchworm.add_argument(
+    add_sheet_baseline(
+        kinds,
+        "sheet-two-band",
+        "the sheet's two-band contraction cycle (rear and front halves, no lifting) with its "
+        "period, phase and amplitude searched",
+        {"kinematics": "finite", "friction_control": False},
+        common,
+    )
+
+
+def add_sheet_baseline(kinds, name: str, help_text: str, env_kwargs: dict, common) -> None:
+    """A ``crawl baseline`` subcommand for a Sheet-v0 gait family: --seconds/--env-kwargs/--out."""
+    parser = kinds.add_parser(name, help=help_text, parents=[common])
+    parser.add_argument(
         "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
     )
-    inchworm.add_argument(
+    parser.add_argument(
         "--env-kwargs",
         type=json_mapping,
-        default={},
-        help="Sheet-v0 kwargs as JSON, e.g. '{\"n_bands\": 8}'",
+        default=env_kwargs,
+        help=f"Sheet-v0 kwargs as JSON (default: '{json.dumps(env_kwargs)}')",
     )
-    inchworm.add_argument(
+    parser.add_argument(
         "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
     )
-    inchworm.set_defaults(command=run_inchworm_baseline)
+    parser.set_defaults(command=run_sheet_baseline)
 
 
-def run_inchworm_baseline(args) -> None:
+def run_sheet_baseline(args) -> None:
+    """``crawl baseline sheet-inchworm`` and ``sheet-two-band``: search the family's grid."""
     require_extra("matplotlib")
     from agents import baseline
 
     with user_errors("--env-kwargs"):
         baseline.sheet_steps(args.seconds, args.env_kwargs)  # builds the env once: validates
-    best = baseline.run_sheet_inchworm(args.seconds, Path(args.out), args.env_kwargs)
+    run = {"sheet-inchworm": baseline.run_sheet_inchworm,
+           "sheet-two-band": baseline.run_sheet_two_band}[args.kind]  # fmt: skip
+    best = run(args.seconds, Path(args.out), args.env_kwargs)
     print(
-        f"best {baseline.describe(best)}: {best['speed']:.4f} L per unit time "
-        f"(displacement {best['displacement']:.3f} L in {args.seconds:g} time units)"
+        f"best {baseline.describe(best)}: {best['speed']:.4g} L per unit time "
+        f"(displacement {best['displacement']:.4g} L in {args.seconds:g} time units)"
     )
-    wrote([Path(args.out) / "sheet_inchworm_grid.csv", Path(args.out) / "sheet_inchworm_best.json"])
+    stem = Path(args.out) / args.kind.replace("-", "_")
+    wrote([stem.with_name(stem.name + "_grid.csv"), stem.with_name(stem.name + "_best.json")])
 
 
 def add_optimize_parser(subparsers) -> None:

@@ -194,11 +194,16 @@ def trim_logs(run_dir: Path, timesteps: int) -> None:
     ``eval_history.csv`` rows, so that a resumed run logs no step twice."""
     for events in sorted((run_dir / "tb").rglob("events.out.tfevents.*")):
         _trim_events(events, timesteps)
+    keep_eval_rows(run_dir, lambda steps: steps <= timesteps)
+
+
+def keep_eval_rows(run_dir: Path, keep) -> None:
+    """Rewrite ``eval_history.csv`` with the rows whose timesteps ``keep(steps)`` accepts."""
     history = run_dir / "eval_history.csv"
     if history.exists():
         with open(history, newline="") as stream:
             reader = csv.DictReader(stream)
-            rows = [row for row in reader if int(row["timesteps"]) <= timesteps]
+            rows = [row for row in reader if keep(int(row["timesteps"]))]
             fields = reader.fieldnames
         text = io.StringIO()
         writer = csv.DictWriter(text, fieldnames=fields)

@@ -294,8 +294,10 @@ def train(
                     reset_num_timesteps=False,
                     tb_log_name="ppo",
                 )
-            else:  # a resumed run killed after its last step: nothing left to learn
-                run.init_callback(model)
+            else:  # a resumed run killed after its last step: nothing left to learn, and
+                run.init_callback(model)  # the final evaluation is made again: drop its row
+                total = model.num_timesteps
+                runfiles.keep_eval_rows(run_dir, lambda steps: steps < total)
         except KeyboardInterrupt:
             shown.close()
             run.checkpoint()

@@ -42,6 +42,7 @@ import crawl_env
 
 BEST_WAVE = (10.0 * math.pi, 9.163)  # omega (rad/s), k (rad/L): agents.baseline.best_gait
 ACTION_KINDS = ("random", "wave", "bang-bang")
+SHEET = "crawl_env/Sheet-v0"  # its finite-strain rows use kinematics="finite"
 
 
 def timed(step, n: int) -> float:
@@ -72,8 +73,8 @@ def worm_actions(kind: str, n_actions: int, dt: float, batch: int | None = None)
     return lambda i: table[i % 256]
 
 
-def single_rate(env_id: str, steps: int, kind: str = "random") -> float:
-    env = gym.make(env_id)
+def single_rate(env_id: str, steps: int, kind: str = "random", **kwargs) -> float:
+    env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)
     if kind == "random":
@@ -299,6 +300,7 @@ def main(argv: list[str] | None = None) -> None:
         for env_id in crawl_env.ENV_IDS
         if env_id != "crawl_env/Worm-v0"
     ]
+    singles.append((f"{SHEET} finite, random", single_rate(SHEET, args.steps, kinematics="finite")))
     print_table("Single env (gym.make)", singles, swimmer)
 
     batches = []
@@ -317,6 +319,10 @@ def main(argv: list[str] | None = None) -> None:
                 batches.append(
                     (f"{env_id}, native x {n}, random", vector_rate(env, args.steps * 4))
                 )
+    finite = gym.make_vec(
+        SHEET, num_envs=64, vectorization_mode="vector_entry_point", kinematics="finite"
+    )
+    batches.append((f"{SHEET} finite, native x 64, random", vector_rate(finite, args.steps * 4)))
     print_table("Batches (env steps per second, all envs together)", batches, swimmer)
 
     if not args.skip_sb3:

@@ -126,6 +126,9 @@ SHEET_RANGES = {
     "reset_noise_scale": Real(0.0, 0.1, optional=True),  # and <= a tenth of a cell
     "ctrl_cost_weight": Real(0.0, SCALE),
     "n_substeps": Int(1, 64),
+    "kinematics": Choice(("linear", "finite")),
+    "contraction": Choice(("isotropic", "isochoric")),  # isochoric: finite only
+    "newton_tol": Real(1e-15, 1e-3),  # finite only
 }
 
 

@@ -2,9 +2,11 @@
 
 Shared by ``SheetEnv`` (a batch of one) and the native vector env (a batch of many), so the
 two cannot drift apart. No Gymnasium API here beyond the spaces; the physics is in
-``crawl_env.physics.sheet``. A step is one call of ``Sheet.step_batch`` (every sheet shares
-the stiffness, each has its own friction) and one compiled pass that measures every sheet
-and writes its observation and reward.
+``crawl_env.physics.sheet`` (``kinematics="linear"``) and ``crawl_env.physics.sheet_finite``
+(``"finite"``). A step is one call of ``step_batch`` (every sheet shares the mesh, each has
+its own friction) and one compiled pass that measures every sheet and writes its
+observation and reward; the finite sheet then overwrites the contact centroid with its
+current-area value.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from gymnasium import spaces
 from crawl_env.envs.buffers import row_taker
 from crawl_env.envs.keywords import SHEET_RANGES, check_ranges
 from crawl_env.physics.checks import check_action, check_int, check_real
-from crawl_env.physics.sheet import Sheet, SheetParams, _measure
+from crawl_env.physics.sheet import SheetParams, _measure
+from crawl_env.physics.sheet_finite import FAILED, FiniteSheet, build_sheet
 
 UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
 DEFAULT_RESET_NOISE = 1e-3  # body lengths, or a tenth of a cell if that is smaller
@@ -126,6 +129,9 @@ class SheetBatch:
         reset_noise_scale: float | None = None,
         ctrl_cost_weight: float = 0.0,
         n_substeps: int = 1,
+        kinematics: str = "linear",
+        contraction: str = "isotropic",
+        newton_tol: float = 1e-8,
     ):
         check_ranges(SHEET_RANGES, locals())
         num = check_int("num_envs", num_worms, 1)
@@ -141,6 +147,9 @@ class SheetBatch:
             dt=dt,
             max_contraction=max_contraction,
             min_friction=min_friction,
+            kinematics=kinematics,
+            contraction=contraction,
+            newton_tol=newton_tol,
         )
         if not isinstance(friction_control, (bool, np.bool_)):
             raise ValueError(f"friction_control must be True or False, got {friction_control!r}")
@@ -158,7 +167,7 @@ class SheetBatch:
         )
         self.ctrl_cost_weight = check_real("ctrl_cost_weight", ctrl_cost_weight, low=0.0)
         # the solver steps dt / n_substeps; the env reports per control interval dt
-        self.sheet = Sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))
+        self.sheet = build_sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))
         n_actions = 2 * n_bands if self.friction_control else n_bands
         self.single_action_space = spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
         self.single_observation_space = self._observation_box()
@@ -175,7 +184,7 @@ class SheetBatch:
         self.reward_forward = np.zeros(num)
         self.reward_ctrl = np.zeros(num)
         self.reward = np.zeros(num)
-        self.failed = np.zeros(num, dtype=bool)  # the linear step is one solve: never fails
+        self.failed = np.zeros(num, dtype=bool)  # finite kinematics: the step could not be taken
         self.obs = np.zeros((num, 4 * n_bands + 4), dtype=np.float32)
         self._no_actions = np.zeros((num, n_actions))
         self._observe(slice(None), self._no_actions, moving=False)
@@ -218,8 +227,14 @@ class SheetBatch:
         if self.friction_control:
             np.multiply((1.0 - p.min_friction) * 0.5, a[:, n_bands:] + 1.0, out=self.friction)
             self.friction += p.min_friction
+        before = self.u
+        self.failed[:] = False
         for _ in range(self.n_substeps):  # friction is held, so each factor is reused
             self.u = self.sheet.step_batch(self.u, self.contraction, self.friction)
+            if self.params.kinematics == "finite":  # the linear step is one solve: never fails
+                self.failed |= self.sheet.last_stats[:, FAILED] != 0
+        if self.failed.any():  # a failed sheet keeps its state for the whole control step
+            self.u[self.failed] = before[self.failed]
         self._observe(slice(None), a, moving=True)
 
     def info(self, index: int | None = None) -> dict:
@@ -256,3 +271,9 @@ class SheetBatch:
             self.reward[rows],
             self.obs[rows],
         )
+        if isinstance(sheet, FiniteSheet):  # the contact centroid over the current area
+            n_bands = p.n_bands
+            contact = sheet.contact_centroid(self.u[rows], self.friction[rows])
+            self.contact_centroid[rows] = contact
+            offset = (contact - self.centroid[rows]) / p.length
+            self.obs[rows, 4 * n_bands + 2 : 4 * n_bands + 4] = offset

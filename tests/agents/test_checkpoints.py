@@ -230,10 +230,14 @@ def test_a_policy_whose_spaces_differ_is_refused_even_without_an_env_id(tmp_path
 
 
 def test_resuming_a_run_killed_after_its_last_step_publishes_it(tmp_path, capsys):
-    """Its newest checkpoint already holds every step: nothing is learnt, the run finishes."""
+    """Its newest checkpoint already holds every step: nothing is learnt, the final
+    evaluation is made again (its row once in eval_history.csv), the run finishes."""
     run_dir = trained_run(tmp_path)
     (run_dir / "metrics.json").unlink()
     total = runfiles.checkpoint_sets(run_dir)[0][1]["timesteps"]
     main(["train", "--resume", str(run_dir), "--timesteps", str(total), "--no-progress"])
     assert json.loads((run_dir / "metrics.json").read_text())["timesteps"] == total
+    with open(run_dir / "eval_history.csv") as stream:
+        rows = [int(row["timesteps"]) for row in csv.DictReader(stream)]
+    assert rows == sorted(set(rows)) and rows[-1] == total
     assert f"resuming {run_dir} from checkpoint/ at {total} timesteps" in capsys.readouterr().out

@@ -1,6 +1,6 @@
 """The optimal periodic gait against friction anisotropy and moment strength: CSV and PNG.
 
-    python -m agents.optimum_study --out out/optimum     # about 15 minutes on 2 cores
+    crawl paper optimum --out out/optimum     # about 15 minutes on 2 cores
 
 For each ``K = mu_n / mu_t`` (``mu_n = 1``): the best periodic gait (``agents.optimize``;
 even periods 2-8, glide-symmetric, from the sine and a random start) and the best
@@ -23,6 +23,7 @@ import numpy as np
 
 from agents import optimize
 from agents.baseline import best_gait, speed_over
+from agents.runfiles import wrote
 
 K_VALUES = (1.5, 2.0, 3.0, 5.0, 10.0, 20.0, 40.0, 100.0)
 MOMENTS = (0.25, 0.5, 1.0, 1.5, 2.0)
@@ -125,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     write_csv(out / "optimum_vs_K.csv", by_k)
     write_csv(out / "optimum_vs_moment.csv", by_moment)
     plot(by_k, by_moment, out / "optimum_study.png")
-    print(f"wrote {out}/optimum_vs_K.csv, optimum_vs_moment.csv, optimum_study.png")
+    wrote([out / "optimum_vs_K.csv", out / "optimum_vs_moment.csv", out / "optimum_study.png"])
 
 
 if __name__ == "__main__":
