@@ -73,12 +73,14 @@ class SheetEnv(SingleBodyEnv):
     nodal displacement.
 
     ## Episode End
-    ``terminated`` is always ``False``; the registered id truncates after 200 steps.
+    ``terminated`` is always ``False``; the registered id truncates after 200 steps. With
+    ``kinematics="finite"`` a step the solver cannot take (not seen at the defaults) also
+    truncates: the sheet keeps its state and ``info["solver_failed"]`` is True.
 
     ## Info
     ``centroid`` and ``contact_centroid`` ``(2,)`` arrays (absolute positions after the
     step), ``x_position``, ``x_velocity`` (body centroid, body lengths per unit time),
-    ``reward_forward`` and ``reward_ctrl``. The centroid is weighted by lumped reference
+    ``reward_forward``, ``reward_ctrl`` and ``solver_failed``. The centroid is weighted by lumped reference
     area (the centre of mass); the contact centroid by friction, over the current area
     with finite kinematics. Over a cycle that returns the sheet to its shape both move by
     the same amount.

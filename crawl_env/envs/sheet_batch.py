@@ -248,6 +248,7 @@ class SheetBatch:
             "x_velocity": take(self.velocity[rows, 0]),
             "reward_forward": take(self.reward_forward[rows]),
             "reward_ctrl": take(self.reward_ctrl[rows]),
+            "solver_failed": take(self.failed[rows]),
         }
 
     def _observe(self, rows: slice, actions: np.ndarray, moving: bool) -> None:

@@ -178,3 +178,27 @@ def test_render_returns_an_rgb_image():
     assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
     assert len(np.unique(image.reshape(-1, 3), axis=0)) > 3
     assert SheetEnv().render() is None
+
+
+def test_a_finite_sheet_that_cannot_be_stepped_keeps_its_state_and_ends_only_its_episode():
+    """The solver flags a sheet it cannot step (``last_stats[:, FAILED]``, its ``u`` kept):
+    here the flag is forced on sheet 1 of 3, whose episode alone ends."""
+    from crawl_env.physics.sheet_finite import FAILED
+
+    env = gym.make_vec("crawl_env/Sheet-v0", num_envs=3, kinematics="finite")
+    env.reset(seed=0)
+    core = env.unwrapped.core
+    step_batch = core.sheet.step_batch
+
+    def failing_step(u, contraction, friction):
+        u_new = step_batch(u, contraction, friction)
+        core.sheet.last_stats[1, FAILED] = 1
+        u_new[1] = u[1]
+        return u_new
+
+    core.sheet.step_batch = failing_step
+    before = core.u.copy()
+    _, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert list(truncated) == [False, True, False] and not terminated.any()
+    assert info["final_info"]["solver_failed"][1] and reward[1] == 0.0
+    assert not np.array_equal(core.u[0], before[0])
