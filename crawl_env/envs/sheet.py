@@ -80,10 +80,10 @@ class SheetEnv(SingleBodyEnv):
     ## Info
     ``centroid`` and ``contact_centroid`` ``(2,)`` arrays (absolute positions after the
     step), ``x_position``, ``x_velocity`` (body centroid, body lengths per unit time),
-    ``reward_forward``, ``reward_ctrl`` and ``solver_failed``. The centroid is weighted by lumped reference
-    area (the centre of mass); the contact centroid by friction, over the current area
-    with finite kinematics. Over a cycle that returns the sheet to its shape both move by
-    the same amount.
+    ``reward_forward``, ``reward_ctrl`` and ``solver_failed``. The centroid is weighted by
+    lumped reference area (the centre of mass); the contact centroid by friction, over the
+    current area with finite kinematics. Over a cycle that returns the sheet to its shape
+    both move by the same amount.
 
     ## Arguments
     Each is checked at construction against its range (``crawl_env.envs.keywords``): a
