@@ -144,10 +144,10 @@ def profile_worm(steps: int) -> None:
 
     def env_step(i):
         env.step(action(i))
-        counts.append(env._batch.stats[0].copy())
+        counts.append(env.body.stats[0].copy())
 
     env_seconds = timed(env_step, steps) / steps
-    batch = env._batch
+    batch = env.body
     p = batch.params
     x, out = batch.positions.copy(), np.empty_like(batch.positions)
     moments, friction = np.zeros((1, p.n_nodes)), np.ones((1, p.n_nodes))

@@ -18,7 +18,8 @@ import argparse
 import numpy as np
 
 from agents.baseline import best_gait
-from crawl_env.envs.worm_batch import WormBatch
+from crawl_env.bodies.worm import WormBody
+from crawl_env.envs.worm import WormForward
 
 SIGMAS = (0.0, 0.01, 0.02, 0.05, 0.1, 0.2)
 TIME_CONSTANTS = (0.0, 0.5)
@@ -26,15 +27,15 @@ TIME_CONSTANTS = (0.0, 0.5)
 
 def noisy_speed(mean: np.ndarray, sigma: float, tau: float, seconds: float, worms: int) -> float:
     """Mean centroid speed (L/s) of ``worms`` worms under actions ``mean + sigma N(0, 1)``."""
-    batch = WormBatch(worms, action_mode="wave", wave_time_constant=tau)
+    core = WormForward(worms, action_mode="wave", wave_time_constant=tau)
     rng = np.random.default_rng(0)
     for index in range(worms):
-        batch.reset(index, rng)
-    start = batch.centroid[:, 0].copy()
-    steps = int(round(seconds / batch.params.dt))
+        core.reset(index, rng)
+    start = core.body.centroid[:, 0].copy()
+    steps = int(round(seconds / core.params.dt))
     for _ in range(steps):
-        batch.step(np.clip(mean + sigma * rng.standard_normal((worms, 3)), -1.0, 1.0))
-    return float((batch.centroid[:, 0] - start).mean() / (steps * batch.params.dt))
+        core.step(np.clip(mean + sigma * rng.standard_normal((worms, 3)), -1.0, 1.0))
+    return float((core.body.centroid[:, 0] - start).mean() / (steps * core.params.dt))
 
 
 def main() -> None:
@@ -43,7 +44,7 @@ def main() -> None:
     parser.add_argument("--worms", type=int, default=16)
     args = parser.parse_args()
     gait = best_gait()
-    limits = WormBatch(1, action_mode="wave")
+    limits = WormBody(1, action_mode="wave")
     mean = np.array([1.0, 2.0 * gait["omega"] / limits.omega_max - 1.0, gait["k"] / limits.k_max])
     print(
         f"best wave omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L = action "

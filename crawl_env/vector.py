@@ -26,29 +26,30 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from crawl_env.envs.keywords import check_keyword_names
-from crawl_env.envs.sheet_batch import SheetBatch
-from crawl_env.envs.worm_batch import WormBatch
+from crawl_env.bodies.keywords import check_keyword_names
+from crawl_env.envs.sheet import SheetForward
+from crawl_env.envs.worm import WormForward
 from crawl_env.physics.checks import check_int
 
 
 class BatchVectorEnv(VectorEnv):
     """A ``VectorEnv`` over a *batch core*: an object stepping ``N`` bodies at once.
 
-    The core provides ``single_action_space``, ``single_observation_space``,
-    ``reset(index, rng)``, ``step(actions)``, the buffers ``obs (N, ...)``,
-    ``reward (N,)`` and ``failed (N,)`` (a body whose step failed kept its state), and
-    ``info() -> dict`` of ``(N, ...)`` arrays (see ``WormBatch`` and ``SheetBatch``);
-    ``num_worms`` is the batch size, whatever the body. Episodes never terminate; they are
-    truncated after ``max_episode_steps``, and when a body's step failed (only that
-    slot, which ``SAME_STEP`` autoreset then resets; ``info["solver_failed"]`` says why).
+    The core (``crawl_env.tasks.base.TaskCore``: a body and a task) provides
+    ``single_action_space``, ``single_observation_space``, ``reset(index, rng)``,
+    ``step(actions)``, the buffers ``obs (N, ...)``, ``reward (N,)``, ``terminated (N,)``
+    (the task's: a goal reached) and ``failed (N,)`` (a body whose step failed kept its
+    state), and ``info() -> dict`` of ``(N, ...)`` arrays; ``num`` is the batch size.
+    Episodes end when the task terminates them, when a body's step failed (only that slot,
+    which ``SAME_STEP`` autoreset then resets; ``info["solver_failed"]`` says why), and
+    after ``max_episode_steps`` (truncated).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(self, core, max_episode_steps: int | None = None):
         self.core = core
-        self.num_envs = core.num_worms
+        self.num_envs = core.num
         if max_episode_steps is not None:
             max_episode_steps = check_int("max_episode_steps", max_episode_steps, 1)
         self.max_episode_steps = max_episode_steps
@@ -94,8 +95,8 @@ class BatchVectorEnv(VectorEnv):
             )
         self.core.step(actions)
         self._elapsed += 1
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        truncated = self.core.failed.copy()
+        terminated = self.core.terminated.copy()
+        truncated = self.core.failed & ~terminated
         if self.max_episode_steps is not None:
             truncated |= self._elapsed >= self.max_episode_steps
         rewards = self.core.reward.copy()
@@ -139,7 +140,7 @@ class WormVectorEnv(BatchVectorEnv):
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 1000, **kwargs):
         super().__init__(
-            _build_core(type(self).__name__, WormBatch, num_envs, kwargs), max_episode_steps
+            _build_core(type(self).__name__, WormForward, num_envs, kwargs), max_episode_steps
         )
 
 
@@ -155,7 +156,7 @@ class SheetVectorEnv(BatchVectorEnv):
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 200, **kwargs):
         super().__init__(
-            _build_core(type(self).__name__, SheetBatch, num_envs, kwargs), max_episode_steps
+            _build_core(type(self).__name__, SheetForward, num_envs, kwargs), max_episode_steps
         )
 
 

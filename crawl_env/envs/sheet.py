@@ -4,9 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from crawl_env.envs.sheet_batch import SheetBatch
+from crawl_env.bodies.sheet import SheetBody
 from crawl_env.envs.single import SingleBodyEnv
 from crawl_env.render.sheet import draw_sheet
+from crawl_env.tasks.base import TaskCore
+from crawl_env.tasks.forward import Forward
+
+
+class SheetForward(TaskCore):
+    """The sheet crawling along +x: the batch core of ``Sheet-v0``."""
+
+    body_class = SheetBody
+    task_class = Forward
 
 
 class SheetEnv(SingleBodyEnv):
@@ -86,7 +95,7 @@ class SheetEnv(SingleBodyEnv):
     both move by the same amount.
 
     ## Arguments
-    Each is checked at construction against its range (``crawl_env.envs.keywords``): a
+    Each is checked at construction against its range (``crawl_env.bodies.keywords``): a
     value outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that
     suggests the closest. Choose units in which the dimensional arguments lie in
     ``[1e-6, 1e6]``.
@@ -97,7 +106,7 @@ class SheetEnv(SingleBodyEnv):
     | ``n_bands``          | 6       | 1 .. ``nx``    | vertical bands                           |
     | ``length``           | 1.0     | [1e-6, 1e6]    | side ``L`` of the sheet                  |
     | ``youngs_modulus``   | 1.0     | [1e-6, 1e6]    | ``E``                                    |
-    | ``poisson_ratio``    | 0.3     | (-1, 0.5)      | ``nu``                                   |
+    | ``poisson_ratio``    | 0.3     | [-0.99, 0.5)   | ``nu``                                   |
     | ``mu``               | 1.0     | [1e-6, 1e6]    | friction per unit area of a band         |
     | ``max_contraction``  | 0.1     | [0, 1); finite:| eigenstrain of a fully contracted band   |
     |                      |         | [0, 0.5]       |                                          |
@@ -131,34 +140,34 @@ class SheetEnv(SingleBodyEnv):
       does, not a new option.
     """
 
-    core_class = SheetBatch
+    core_class = SheetForward
 
     @property
     def sheet(self):
         """The physics object (mesh, stiffness, solver) shared by the batch."""
-        return self._batch.sheet
+        return self.body.sheet
 
     @property
     def friction_control(self) -> bool:
-        return self._batch.friction_control
+        return self.body.friction_control
 
     @property
     def reset_noise_scale(self) -> float:
-        return self._batch.reset_noise_scale
+        return self.body.reset_noise_scale
 
     @property
     def ctrl_cost_weight(self) -> float:
-        return self._batch.ctrl_cost_weight
+        return self.task.ctrl_cost_weight
 
     @property
     def positions(self) -> np.ndarray:
         """A copy of the deformed nodal positions ``(n_nodes, 2)``."""
-        return self.sheet.positions(self._batch.u[0])
+        return self.sheet.positions(self.body.u[0])
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        mesh, batch = self.sheet.mesh, self._batch
+        mesh, batch = self.sheet.mesh, self.body
         return draw_sheet(
             self.positions,
             mesh.triangles,

@@ -1,8 +1,9 @@
-"""A Gymnasium ``Env`` over a batch core of one body: what WormEnv and SheetEnv share.
+"""A Gymnasium ``Env`` over a batch core of one body: what every crawl_env env shares.
 
-A batch core (``WormBatch``, ``SheetBatch``) steps ``N`` bodies at once and owns the
-spaces, the action scaling, the observation and the reward; ``crawl_env.vector`` runs it
-for ``N`` envs, this class for one. The two can therefore not drift apart.
+A batch core (``crawl_env.tasks.base.TaskCore``: a body and a task) steps ``N`` bodies at
+once and owns the spaces, the action scaling, the observation, the reward and the episode
+ends; ``crawl_env.vector`` runs it for ``N`` envs, this class for one. The two can
+therefore not drift apart.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 
-from crawl_env.envs.keywords import check_keyword_names
+from crawl_env.bodies.keywords import check_keyword_names
 from crawl_env.physics.checks import check_action
 
 
@@ -34,14 +35,24 @@ class SingleBodyEnv(gym.Env):
         self._track: list[np.ndarray] = []  # centroid history, kept when rendering
 
     @property
+    def body(self):
+        """The batch of one body (``crawl_env.bodies``) this env steps."""
+        return self._batch.body
+
+    @property
+    def task(self):
+        """The task (``crawl_env.tasks``) this env rewards."""
+        return self._batch.task
+
+    @property
     def n_substeps(self) -> int:
         """Implicit solver steps per control interval (the ``n_substeps`` keyword)."""
-        return self._batch.n_substeps
+        return self._batch.body.n_substeps
 
     @property
     def centroid(self) -> np.ndarray:
         """A copy of the body centroid, ``(2,)``."""
-        return self._batch.centroid[0].copy()
+        return self._batch.body.centroid[0].copy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -51,19 +62,19 @@ class SingleBodyEnv(gym.Env):
         return self._batch.obs[0].copy(), self._info()
 
     def step(self, action):
-        """A step; ``truncated`` is True when the body's implicit step failed (its state is
-        then the last valid one, and ``info["solver_failed"]`` is True)."""
+        """A step; ``terminated`` comes from the task (a goal reached), ``truncated`` is True
+        when the body's implicit step failed (its state is then the last valid one, and
+        ``info["solver_failed"]`` is True); the time limit is the registration's."""
         if self._needs_reset:
             raise ResetNeeded(f"{type(self).__name__}.step() before reset(): call reset() first")
         self._batch.step(check_action(action, self.action_space.shape)[None])
         if self.render_mode:
             self._track.append(self.centroid)
-        truncated = bool(self._batch.failed[0])
         return (
             self._batch.obs[0].copy(),
             float(self._batch.reward[0]),
-            False,
-            truncated,
+            bool(self._batch.terminated[0]),
+            bool(self._batch.failed[0]),
             self._info(),
         )
 

@@ -4,8 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from crawl_env.bodies.worm import WormBody
 from crawl_env.envs.single import SingleBodyEnv
-from crawl_env.envs.worm_batch import WormBatch
+from crawl_env.tasks.base import TaskCore
+from crawl_env.tasks.forward import Forward
+
+
+class WormForward(TaskCore):
+    """The worm crawling along +x: the batch core of ``Worm-v0`` and ``WormWave-v1``."""
+
+    body_class = WormBody
+    task_class = Forward
 
 
 class WormEnv(SingleBodyEnv):
@@ -54,11 +63,18 @@ class WormEnv(SingleBodyEnv):
     moments are sampled at the middle of the interval (zero-order hold). ``k > 0`` is a
     wave travelling head to tail.
 
+    ``friction_control=True`` (lifting) appends one entry per node, head to tail
+    (``n_segments + 1`` more): node ``i``'s friction multiplier ``m_i = min_friction +
+    (1 - min_friction) (a + 1) / 2`` scales both of its coefficients over the interval
+    (``a = -1`` lifts the node as far as allowed; the solver keeps ``m_i >= 1e-3``, so that
+    a fully lifted worm still has a well-posed step).
+
     Finite actions outside ``[-1, 1]`` are clipped; NaN, inf, a wrong shape or anything but
     real numbers (booleans, complex numbers, strings, objects) raise ``ValueError``.
 
     ## Observation Space
-    ``Box(-high, high, (2 n_segments + 2,), float32)`` (``+ 5`` in wave mode), egocentric:
+    ``Box(-high, high, (2 n_segments + 2,), float32)`` (``+ 5`` in wave mode, ``+ n_segments
+    + 1`` with ``friction_control``), egocentric:
 
     | Slice            | Meaning                                             | Unit  | Bound    |
     |------------------|-----------------------------------------------------|-------|----------|
@@ -68,6 +84,7 @@ class WormEnv(SingleBodyEnv):
     | ``[2n, 2n+2)``   | centroid velocity in the heading frame (fwd, left)  | L/s   | 100 (*)  |
     | ``[2n+2, 2n+4)`` | wave mode only: ``cos(phi), sin(phi)``              | -     | 1        |
     | ``[2n+4, 2n+7)`` | wave mode only: the wave ``p`` in force (A, w, k)   | action| 1        |
+    | last ``n + 1``   | ``friction_control`` only: the multipliers ``m_i``  | -     | [0, 1]   |
 
     (*) clipped. Rates use the angle change wrapped to ``[-pi, pi]``.
 
@@ -75,12 +92,16 @@ class WormEnv(SingleBodyEnv):
     everywhere.)
 
     ## Rewards
-    ``reward = (xbar_new - xbar_old) / length``: the displacement of the centroid along +x
-    in body lengths, so the return is the net displacement. ``info`` holds
-    ``reward_forward`` (the same), ``x_position``, ``x_velocity`` (L/s), ``centroid`` and
-    ``contact_centroid`` ``(2,)`` (equal here: every node has the same friction weight),
-    ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of the solver, and
-    ``solver_failed`` (see Episode End). There is no cost term.
+    ``reward = reward_forward + reward_ctrl``: ``reward_forward = (xbar_new - xbar_old) /
+    length``, the displacement of the centroid along +x in body lengths (the return is the
+    net displacement), and ``reward_ctrl = -ctrl_cost_weight |a|^2`` (0 by default, so that
+    under isotropic friction the return is exactly zero). ``info`` holds both terms,
+    ``x_position``, ``x_velocity`` (L/s), ``centroid`` and ``contact_centroid`` ``(2,)``
+    (the friction-weighted centroid ``sum m_i x_i / sum m_i``, the centroid itself unless
+    the worm lifts), ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of
+    the solver, and ``solver_failed`` (see Episode End). With every node's multiplier
+    held, isotropic friction keeps the contact centroid fixed to round-off; lifting moves it
+    only through the multipliers' change in time.
 
     ## Starting State
     Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
@@ -97,7 +118,7 @@ class WormEnv(SingleBodyEnv):
     True. Stepping on without a reset continues from that state.
 
     ## Arguments
-    Each is checked at construction against its range (``crawl_env.envs.keywords``): a
+    Each is checked at construction against its range (``crawl_env.bodies.keywords``): a
     value outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that
     suggests the closest. The model is scale-free; choose units in which the dimensional
     arguments lie in ``[1e-6, 1e6]`` (the defaults are of order one).
@@ -122,11 +143,19 @@ class WormEnv(SingleBodyEnv):
     | n_substeps         | 4           | 1 .. 64           | graded SDIRK2 steps per interval      |
     |                    |             |                   | (0.1, 0.2, 0.3, 0.4 dt at 4; accuracy)|
     | newton_tol         | 1e-4        | [1e-15, 1e-3]     | Newton residual tolerance (of ``l0``) |
+    | friction_control   | False       | True, False       | actions also set node friction (lift) |
+    | min_friction       | 0.0         | [0, 1]            | multiplier of a fully lifted node     |
+    |                    |             |                   | (the solver's floor is 1e-3)          |
+    | ctrl_cost_weight   | 0.0         | [0, 1e6]          | weight of the squared-action cost     |
     | render_mode        | None        | None, "rgb_array" | ``render()`` returns an RGB array     |
 
     Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 
     ## Version History
+    * crawl-env 0.2, the body/task layer: the keywords ``friction_control``,
+      ``min_friction`` (lifting) and ``ctrl_cost_weight``, and ``info["reward_ctrl"]``; at
+      their defaults the ids are unchanged bit for bit (tested against trajectories
+      recorded before the layer).
     * crawl-env 0.2 (same ids, same model): the solver's substeps are graded and its Newton
       tolerance is 1e-4 (was 1e-10); trajectories differ from 0.1 by about 1%, the size of
       the time-discretisation error (1.5% on the fastest gait, 2.3% before). A step the
@@ -142,28 +171,28 @@ class WormEnv(SingleBodyEnv):
     * v0: initial release.
     """
 
-    core_class = WormBatch
+    core_class = WormForward
 
     @property
     def action_mode(self) -> str:
-        return self._batch.action_mode
+        return self.body.action_mode
 
     @property
     def max_moment(self) -> float:
-        return self._batch.max_moment
+        return self.body.max_moment
 
     @property
     def omega_max(self) -> float:
-        return self._batch.omega_max
+        return self.body.omega_max
 
     @property
     def k_max(self) -> float:
-        return self._batch.k_max
+        return self.body.k_max
 
     @property
     def positions(self) -> np.ndarray:
         """A copy of the node positions, ``(n_nodes, 2)``, head first."""
-        return self._batch.positions[0].copy()
+        return self.body.positions[0].copy()
 
     @property
     def wave_parameters(self) -> np.ndarray | None:
@@ -171,12 +200,12 @@ class WormEnv(SingleBodyEnv):
         (None in moments mode)."""
         if self.action_mode != "wave":
             return None
-        return self._batch.wave_parameters()[0]
+        return self.body.wave_parameters()[0]
 
     @property
     def phase(self) -> float:
         """The integrated wave phase (wave mode), radians."""
-        return float(self._batch.phase[0])
+        return float(self.body.phase[0])
 
     def render(self):
         if self.render_mode != "rgb_array":

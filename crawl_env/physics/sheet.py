@@ -73,8 +73,10 @@ def _two_per_row(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True, fastmath=True)
-def _measure(operator, offset, band_area, u, friction, out):
-    """``out = [operator @ u + offset, contact centroid]``, ``(rows + 2,)`` (Sheet.measure)."""
+def measure_rows(operator, offset, band_area, u, friction, out):
+    """``out = [operator @ u + offset, contact centroid]``, ``(rows + 2,)``: one sheet's band
+    strains, body centroid and band moments (``Sheet.measure_operator`` and
+    ``measure_offset``), then its contact centroid (the body layer's compiled pass)."""
     rows = operator.shape[0]
     n_bands = band_area.shape[0]
     for r in range(rows):
@@ -131,7 +133,7 @@ class SheetParams:
     min_friction: float = 0.0
     kinematics: str = "linear"
     contraction: str = "isotropic"
-    newton_tol: float = 1e-9
+    newton_tol: float = 1e-8
 
     def __post_init__(self) -> None:
         check_int("nx", self.nx, 1)
@@ -230,18 +232,18 @@ class Sheet:
         self._work = np.zeros(self.n_dofs + half_bandwidth)
 
     def _build_measure(self) -> None:
-        """Rows of ``measure``: band strains, body centroid, band moments (x then y)."""
+        """``measure_operator`` and ``measure_offset``: rows of band strains, body centroid,
+        band moments (x then y), affine in ``u``."""
         n_bands, zero = self.params.n_bands, np.zeros(self.n_dofs)
         moments = self.band_moment_operator()
         moments_at_rest = self.band_moments(zero).T.ravel()
         total_area = self.band_area.sum()
         centroid = moments.reshape(2, n_bands, -1).sum(axis=1) / total_area
         centroid_at_rest = moments_at_rest.reshape(2, n_bands).sum(axis=1) / total_area
-        self._measure_operator = np.vstack([self.band_strain_operator(), centroid, moments])
-        self._measure_offset = np.concatenate(
+        self.measure_operator = np.vstack([self.band_strain_operator(), centroid, moments])
+        self.measure_offset = np.concatenate(
             [np.zeros(2 * n_bands), centroid_at_rest, moments_at_rest]
         )
-        self._band_area = self.band_area
 
     @property
     def n_dofs(self) -> int:
@@ -350,11 +352,11 @@ class Sheet:
         friction)``, in one compiled pass: the single-sheet fast path of the environment.
         """
         n_bands = self.params.n_bands
-        out = np.empty(self._measure_operator.shape[0] + 2)
-        _measure(
-            self._measure_operator,
-            self._measure_offset,
-            self._band_area,
+        out = np.empty(self.measure_operator.shape[0] + 2)
+        measure_rows(
+            self.measure_operator,
+            self.measure_offset,
+            self.band_area,
             np.asarray(u, dtype=np.float64),
             np.asarray(friction, dtype=np.float64),
             out,

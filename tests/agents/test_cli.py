@@ -11,9 +11,9 @@ from agents.cli import main
 from agents.errors import UserError
 
 WORM_KEYWORDS = (
-    "action_mode, bend_stiffness, dt, friction, k_max, length, max_moment, mu_n, mu_t, "
-    "n_segments, n_substeps, newton_tol, omega_max, render_mode, reset_noise_scale, "
-    "stretch_stiffness, wave_time_constant"
+    "action_mode, bend_stiffness, ctrl_cost_weight, dt, friction, friction_control, k_max, "
+    "length, max_moment, min_friction, mu_n, mu_t, n_segments, n_substeps, newton_tol, "
+    "omega_max, render_mode, reset_noise_scale, stretch_stiffness, wave_time_constant"
 )
 
 

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from crawl_env.envs.keywords import Choice, Flag, Int, Real, keyword_names
+from crawl_env.bodies.keywords import Choice, Flag, Int, Real, keyword_names
 from crawl_env.envs.sheet import SheetEnv
 from crawl_env.envs.worm import WormEnv
 
@@ -33,9 +33,10 @@ def test_a_mistyped_keyword_names_the_env_class_suggests_the_closest_and_lists_t
         WormEnv(n_segmnts=3)
     assert str(error.value) == (
         "WormEnv got an unexpected keyword argument 'n_segmnts' (did you mean "
-        "'n_segments'?); valid keywords: action_mode, bend_stiffness, dt, friction, k_max, "
-        "length, max_moment, mu_n, mu_t, n_segments, n_substeps, newton_tol, omega_max, "
-        "render_mode, reset_noise_scale, stretch_stiffness, wave_time_constant"
+        "'n_segments'?); valid keywords: action_mode, bend_stiffness, ctrl_cost_weight, dt, "
+        "friction, friction_control, k_max, length, max_moment, min_friction, mu_n, mu_t, "
+        "n_segments, n_substeps, newton_tol, omega_max, render_mode, reset_noise_scale, "
+        "stretch_stiffness, wave_time_constant"
     )
 
 
@@ -58,7 +59,7 @@ def test_the_default_reset_noise_accepts_every_valid_body_and_is_in_body_lengths
     n_segments, length
 ):
     env = WormEnv(n_segments=n_segments, length=length)
-    scale = env.unwrapped._batch.reset_noise_scale
+    scale = env.unwrapped.body.reset_noise_scale
     assert scale == min(1e-3, 0.1 / n_segments)
     env.reset(seed=0)
     straight = WormEnv(n_segments=n_segments, length=length, reset_noise_scale=0.0)

@@ -187,7 +187,7 @@ def test_a_finite_sheet_that_cannot_be_stepped_keeps_its_state_and_ends_only_its
 
     env = gym.make_vec("crawl_env/Sheet-v0", num_envs=3, kinematics="finite")
     env.reset(seed=0)
-    core = env.unwrapped.core
+    core = env.unwrapped.core.body
     step_batch = core.sheet.step_batch
 
     def failing_step(u, contraction, friction):

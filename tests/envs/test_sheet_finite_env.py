@@ -77,7 +77,7 @@ def test_info_contact_centroid_is_the_current_area_friction_centroid():
     env.reset(seed=0)
     for action in two_band_actions(5, np.pi / 2):
         _, _, _, _, info = env.step(np.r_[action, np.linspace(-1, 1, 6)])
-    sheet, batch = env.unwrapped.sheet, env.unwrapped._batch
+    sheet, batch = env.unwrapped.sheet, env.unwrapped.body
     expected = sheet.contact_centroid(batch.u[0], batch.friction[0])
     np.testing.assert_array_equal(info["contact_centroid"], expected)
     reference_area = super(type(sheet), sheet).contact_centroid(batch.u[0], batch.friction[0])
@@ -109,7 +109,7 @@ def test_extreme_actions_keep_the_state_finite_and_friction_balanced(actions, ma
     step the solver had to split into substeps balances each substep instead)."""
     env = gym.make(ENV_ID, **FINITE, max_contraction=max_contraction)
     env.reset(seed=1)
-    batch, sheet = env.unwrapped._batch, env.unwrapped.sheet
+    batch, sheet = env.unwrapped.body, env.unwrapped.sheet
     for action in actions:
         u_old = batch.u[0].copy()
         obs, reward, *_ = env.step(np.array(action, dtype=np.float32))

@@ -34,7 +34,7 @@ def single_track(kwargs: dict, actions: np.ndarray) -> tuple[np.ndarray, np.ndar
     for action in actions:
         obs, reward, _, _, info = env.step(action)
         track.append(np.concatenate([obs, [reward], info["contact_centroid"], info["centroid"]]))
-    return np.asarray(track), env.unwrapped._batch.u[0].copy()
+    return np.asarray(track), env.unwrapped.body.u[0].copy()
 
 
 def batch_track(kwargs: dict, actions: np.ndarray) -> np.ndarray:

@@ -55,13 +55,13 @@ def test_native_vector_env_matches_sync_vector_env_across_autoresets(env_id):
 def test_centroids_are_still_under_isotropic_friction_in_a_batch():
     env = gym.make_vec("crawl_env/Worm-v0", num_envs=8, friction="isotropic")
     env.reset(seed=0)
-    start = env.unwrapped.core.centroid.copy()
+    start = env.unwrapped.core.body.centroid.copy()
     total = np.zeros(8)
     for a in actions_for(env.action_space, 300):
         _, reward, *_ = env.step(np.sign(a))
         total += reward
     assert np.abs(total).max() < 1e-12
-    assert np.abs(env.unwrapped.core.centroid - start).max() < 1e-12
+    assert np.abs(env.unwrapped.core.body.centroid - start).max() < 1e-12
 
 
 def test_sheet_returns_are_zero_under_fixed_friction_in_a_batch():

@@ -247,3 +247,38 @@ def test_a_failed_wave_step_advances_neither_the_phase_nor_the_wave():
     assert np.array_equal(
         env.unwrapped.wave_parameters, [0.5 * 100.0, 0.5 * env.unwrapped.omega_max, 0.0]
     )
+
+
+# -- a worm that lifts -----------------------------------------------------------------------
+
+
+def test_lifting_appends_a_friction_multiplier_per_node_to_actions_and_observations():
+    plain = gym.make("crawl_env/Worm-v0", n_segments=8)
+    lifting = gym.make("crawl_env/Worm-v0", n_segments=8, friction_control=True, min_friction=0.2)
+    assert lifting.action_space.shape == (plain.action_space.shape[0] + 9,)
+    assert lifting.observation_space.shape == (plain.observation_space.shape[0] + 9,)
+    lifting.reset(seed=0)
+    action = np.concatenate([np.zeros(7), np.linspace(-1, 1, 9)]).astype(np.float32)
+    obs, *_ = lifting.step(action)
+    assert np.allclose(obs[-9:], 0.2 + 0.8 * (np.linspace(-1, 1, 9) + 1) / 2, atol=1e-7)
+    gym_check_env(lifting.unwrapped, skip_render_check=True)
+
+
+def test_lifting_worm_contact_centroid_moves_only_when_the_multipliers_change():
+    """Isotropic friction: multipliers held for 100 steps of random moments leave the
+    friction-weighted centroid fixed to round-off; changing them moves it (the worm's
+    only way to crawl on an isotropic substrate)."""
+    env = gym.make("crawl_env/Worm-v0", friction="isotropic", friction_control=True)
+    env.reset(seed=1)
+    rng = np.random.default_rng(2)
+    held = rng.uniform(-1, 1, 21)
+    _, _, _, _, info = env.step(np.concatenate([np.zeros(19), held]).astype(np.float32))
+    start = info["contact_centroid"].copy()
+    for _ in range(100):
+        action = np.concatenate([rng.uniform(-1, 1, 19), held]).astype(np.float32)
+        _, _, _, _, info = env.step(action)
+    assert np.abs(info["contact_centroid"] - start).max() < 1e-12
+    assert np.abs(info["centroid"] - start).max() > 1e-4
+    for _ in range(20):
+        _, _, _, _, info = env.step(rng.uniform(-1, 1, 40).astype(np.float32))
+    assert np.abs(info["contact_centroid"] - start).max() > 1e-6

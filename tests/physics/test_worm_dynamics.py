@@ -240,3 +240,20 @@ def test_prescribed_small_wave_matches_resistive_force_theory_within_2_percent(a
 
 def test_prescribed_wave_does_not_move_under_isotropic_friction():
     assert abs(free_swimming_speed(1.0, 0.5)) < 1e-14
+
+
+def test_friction_weighted_centroid_is_still_under_isotropic_friction_with_held_multipliers():
+    """Lifting: with per-node multipliers m_i held, sum_i m_i v_i = 0, so sum m_i x_i /
+    sum m_i stays put to round-off however the worm bends; the plain centroid moves."""
+    params = WormParams(n_segments=12, mu_t=0.8, mu_n=0.8)
+    rng = np.random.default_rng(3)
+    weights = rng.uniform(0.05, 1.0, (1, params.n_nodes))
+    x = straight_positions(params)[None]
+    weighted = (weights[0, :, None] * x[0]).sum(axis=0) / weights.sum()
+    plain = x[0].mean(axis=0)
+    for _ in range(400):
+        x, stats = step(params, x, rng.uniform(-1, 1, (1, params.n_segments - 1)), weights)
+        assert not stats[:, FAILED].any()
+    now = (weights[0, :, None] * x[0]).sum(axis=0) / weights.sum()
+    assert np.abs(now - weighted).max() < 1e-12
+    assert np.abs(x[0].mean(axis=0) - plain).max() > 1e-4

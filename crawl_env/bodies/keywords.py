@@ -1,13 +1,14 @@
 """The keywords of each body's env, their valid ranges, and the checks that enforce them.
 
-Every env and native vector env is built from a batch core (``WormBatch``, ``SheetBatch``)
-whose ``__init__`` signature *is* the list of keywords. Two checks run at construction:
+Every env and native vector env is built from a batch core (``crawl_env.tasks.base.TaskCore``:
+a body and a task) whose bodies' and tasks' ``__init__`` signatures *are* the list of
+keywords. Two checks run at construction:
 
 * ``check_keyword_names``: a keyword outside that signature is a ``TypeError`` that names
   the env class the user asked for, suggests the closest valid keyword (``difflib``) and
   lists them all.
 * ``check_ranges``: each value against its range in the body's table below, a
-  ``ValueError`` naming the keyword, the range and the value. The batch cores then check
+  ``ValueError`` naming the keyword, the range and the value. The bodies then check
   the ranges that depend on other keywords (the reset noise against the segment or cell
   size, ``n_bands <= nx``, the Nyquist limits of the wave, the sheet's step against its
   viscous time).
@@ -23,7 +24,6 @@ steps; a keyword added to a signature without a range here fails that test.
 from __future__ import annotations
 
 import difflib
-import inspect
 from dataclasses import dataclass
 
 from crawl_env.physics.checks import check_int, check_real
@@ -109,6 +109,8 @@ WORM_RANGES = {
     "reset_noise_scale": Real(0.0, 0.1, optional=True),  # and <= a tenth of a segment
     "n_substeps": Int(1, 64),
     "newton_tol": Real(1e-15, 1e-3),
+    "friction_control": Flag(),
+    "min_friction": Real(0.0, 1.0),
 }
 
 SHEET_RANGES = {
@@ -117,14 +119,14 @@ SHEET_RANGES = {
     "n_bands": Int(1, 64),  # and <= nx
     "length": POSITIVE,
     "youngs_modulus": POSITIVE,
-    "poisson_ratio": Real(-1.0, 0.5, low_open=True, high_open=True),
+    # nu -> -1 makes the shear modulus E / (2 (1 + nu)) blow up: the step's Cholesky fails
+    "poisson_ratio": Real(-0.99, 0.5, high_open=True),
     "mu": POSITIVE,
     "max_contraction": Real(0.0, 1.0, high_open=True),
     "friction_control": Flag(),
     "min_friction": Real(0.0, 1.0),
-    "dt": POSITIVE,  # and <= 1e4 viscous times mu L^2 / E (sheet_batch.MAX_VISCOUS_STEPS)
+    "dt": POSITIVE,  # and <= 1e4 viscous times mu L^2 / E (bodies.sheet.MAX_VISCOUS_STEPS)
     "reset_noise_scale": Real(0.0, 0.1, optional=True),  # and <= a tenth of a cell
-    "ctrl_cost_weight": Real(0.0, SCALE),
     "n_substeps": Int(1, 64),
     "kinematics": Choice(("linear", "finite")),
     "contraction": Choice(("isotropic", "isochoric")),  # isochoric: finite only
@@ -133,9 +135,9 @@ SHEET_RANGES = {
 
 
 def keyword_names(core_class) -> list[str]:
-    """The keywords of a batch core: its ``__init__`` parameters after the batch size."""
-    parameters = list(inspect.signature(core_class.__init__).parameters)
-    return parameters[2:]  # self, the batch size
+    """The keywords of a batch core (``crawl_env.tasks.base.TaskCore``): its body's, then
+    its task's."""
+    return core_class.keywords()
 
 
 def check_keyword_names(owner: str, core_class, kwargs: dict, extra: tuple[str, ...]) -> None:

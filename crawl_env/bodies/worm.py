@@ -1,0 +1,292 @@
+"""A batch of the paper's overdamped worms: actuation, one batched step, measurements.
+
+The physics is ``crawl_env.physics.worm``; this layer turns actions in ``[-1, 1]`` into
+bending moments (or a travelling wave, ``action_mode="wave"``) and, with
+``friction_control``, into per-node friction multipliers, steps every worm at once, and
+measures what tasks and observations need: joint angles and rates, centroids, the heading.
+Defaults shared with the physics come from ``WormParams`` (one source of truth).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+from numba import njit
+
+from crawl_env.bodies.buffers import row_taker
+from crawl_env.bodies.keywords import WORM_RANGES, check_ranges
+from crawl_env.physics.checks import check_int, check_positive, check_real
+from crawl_env.physics.friction import resolve_friction
+from crawl_env.physics.wave import travelling_wave
+from crawl_env.physics.worm import (
+    FAILED,
+    HALVINGS,
+    ITERATIONS,
+    N_STATS,
+    WormParams,
+    advance,
+    straight_positions,
+)
+
+ACTION_MODES = ("moments", "wave")
+DEFAULT_RESET_NOISE = 1e-3  # body lengths, or a tenth of a segment if that is smaller
+FRICTION_FLOOR = 1e-3  # a lifted node keeps this much friction: the step stays well posed
+_P = WormParams  # the physics' defaults, read once below
+
+
+@njit(cache=True)
+def _proprioception(x, angles, centroid, previous, heading, head, dt, moving):
+    """Measure every worm ``x: (N, n_nodes, 2)``: joint angles and rates into ``head``
+    (rates over ``dt``, the angle change wrapped to ``[-pi, pi]``; zero unless ``moving``),
+    ``angles`` updated; ``previous`` takes the old ``centroid``, ``centroid`` the new one;
+    ``heading`` the tail-to-head unit vector."""
+    batch, n_nodes = x.shape[0], x.shape[1]
+    n_joints = n_nodes - 2
+    two_pi = 2.0 * np.pi
+    for w in range(batch):
+        for j in range(n_joints):
+            ax = x[w, j + 1, 0] - x[w, j, 0]
+            ay = x[w, j + 1, 1] - x[w, j, 1]
+            bx = x[w, j + 2, 0] - x[w, j + 1, 0]
+            by = x[w, j + 2, 1] - x[w, j + 1, 1]
+            theta = np.arctan2(ax * by - ay * bx, ax * bx + ay * by)
+            turn = theta - angles[w, j]
+            turn -= two_pi * np.round(turn / two_pi)
+            head[w, j] = theta
+            head[w, n_joints + j] = turn / dt if moving else 0.0
+            angles[w, j] = theta
+        cx = 0.0
+        cy = 0.0
+        for i in range(n_nodes):
+            cx += x[w, i, 0]
+            cy += x[w, i, 1]
+        previous[w, 0] = centroid[w, 0]
+        previous[w, 1] = centroid[w, 1]
+        centroid[w, 0] = cx / n_nodes
+        centroid[w, 1] = cy / n_nodes
+        if not moving:
+            previous[w, 0] = centroid[w, 0]
+            previous[w, 1] = centroid[w, 1]
+        hx = x[w, 0, 0] - x[w, n_nodes - 1, 0]
+        hy = x[w, 0, 1] - x[w, n_nodes - 1, 1]
+        norm = max(np.sqrt(hx * hx + hy * hy), 1e-12)
+        heading[w, 0] = hx / norm
+        heading[w, 1] = hy / norm
+
+
+class WormBody:
+    """``num`` worms stepped together; every keyword is a worm env argument.
+
+    Buffers (read them, do not keep references across steps): ``positions: (N, n_nodes,
+    2)``, ``centroid``, ``previous_centroid``, ``contact_centroid``, ``heading: (N, 2)``,
+    ``friction: (N, n_nodes)`` (the multipliers in force), ``stats: (N, N_STATS)`` (the
+    solver's counts, see ``physics.worm.step``), ``failed: (N,)`` bool.
+
+    A worm whose implicit step fails within the solver's caps (see ``physics.worm``) keeps
+    its state for that step: its observation shows a body at rest, in wave mode its phase
+    and wave do not advance, and ``failed[w]`` is True. The envs end that worm's episode
+    (``truncated``); every other worm's step is unaffected.
+    """
+
+    KEYWORD_RANGES = WORM_RANGES  # the range of every keyword (crawl_env.bodies.keywords)
+
+    def __init__(
+        self,
+        num: int = 1,
+        n_segments: int = _P.n_segments,
+        length: float = _P.length,
+        stretch_stiffness: float = _P.stretch_stiffness,
+        bend_stiffness: float = _P.bend_stiffness,
+        friction: str = "paper",
+        mu_t: float | None = None,
+        mu_n: float | None = None,
+        max_moment: float = 1.0,
+        dt: float = _P.dt,
+        action_mode: str = "moments",
+        omega_max: float | None = None,
+        k_max: float | None = None,
+        wave_time_constant: float = 0.5,
+        reset_noise_scale: float | None = None,
+        n_substeps: int = _P.n_substeps,
+        newton_tol: float = _P.newton_tol,
+        friction_control: bool = False,
+        min_friction: float = 0.0,
+    ):
+        check_ranges(WORM_RANGES, locals())
+        self.num = check_int("num_envs", num, 1)
+        mu_t, mu_n = resolve_friction(friction, mu_t, mu_n)
+        self.params = WormParams(
+            n_segments=n_segments,
+            length=length,
+            stretch_stiffness=stretch_stiffness,
+            bend_stiffness=bend_stiffness,
+            mu_t=mu_t,
+            mu_n=mu_n,
+            dt=dt,
+            n_substeps=n_substeps,
+            newton_tol=newton_tol,
+        )
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
+        self.action_mode = action_mode
+        self.max_moment = check_positive("max_moment", max_moment)
+        nyquist_omega, nyquist_k = math.pi / self.params.dt, math.pi * n_segments / length
+        self.omega_max = nyquist_omega if omega_max is None else omega_max
+        self.k_max = nyquist_k if k_max is None else k_max
+        check_real("omega_max", self.omega_max, low=0.0, high=nyquist_omega, low_open=True)
+        check_real("k_max", self.k_max, low=0.0, high=nyquist_k, low_open=True)
+        self.wave_time_constant = check_real("wave_time_constant", wave_time_constant, low=0.0)
+        self._wave_alpha = (
+            -math.expm1(-self.params.dt / self.wave_time_constant)
+            if self.wave_time_constant > 0
+            else 1.0
+        )
+        segment = 1.0 / n_segments  # in body lengths
+        if reset_noise_scale is None:
+            reset_noise_scale = min(DEFAULT_RESET_NOISE, 0.1 * segment)
+        self.reset_noise_scale = check_real(
+            "reset_noise_scale", reset_noise_scale, low=0.0, high=0.1 * segment
+        )
+        self.friction_control = bool(friction_control)
+        self.min_friction = min_friction
+
+        n, nodes = self.params.n_segments, self.params.n_nodes
+        self._n_drive = n - 1 if action_mode == "moments" else 3
+        n_act = self._n_drive + (nodes if self.friction_control else 0)
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        rate = math.pi / self.params.dt
+        head = np.array([math.pi] * (n - 1) + [rate] * (n - 1))
+        self.head_bounds = (-head, head)
+        tail_low, tail_high = [], []
+        if action_mode == "wave":  # cos, sin of the phase; the wave's (A, w, k), action units
+            tail_low, tail_high = [-1.0] * 5, [1.0] * 5
+        if self.friction_control:  # the friction multipliers in force
+            tail_low, tail_high = tail_low + [0.0] * nodes, tail_high + [1.0] * nodes
+        self.tail_bounds = (np.array(tail_low), np.array(tail_high))
+
+        num = self.num
+        self.positions = np.zeros((num, nodes, 2))
+        self._x_new = np.zeros((num, nodes, 2))
+        self._moments = np.zeros((num, nodes))  # per node, ends stay zero
+        self.friction = np.ones((num, nodes))  # per-node friction multipliers in force
+        self.stats = np.zeros((num, N_STATS), dtype=np.int64)
+        self.failed = np.zeros(num, dtype=bool)
+        self._angles = np.zeros((num, n - 1))
+        self.centroid = np.zeros((num, 2))
+        self.previous_centroid = np.zeros((num, 2))
+        self.contact_centroid = self.centroid if not self.friction_control else np.zeros((num, 2))
+        self.heading = np.zeros((num, 2))
+        self.phase = np.zeros(num)
+        self.wave = np.zeros((num, 3))  # wave mode: current (A, w, k), in action units
+        self._wave_set = np.zeros(num, dtype=bool)  # False until the episode's first action
+        self._arc_interior = self.params.arc_length[1:-1]
+
+    @property
+    def n_substeps(self) -> int:
+        """Graded SDIRK2 steps per control interval."""
+        return self.params.n_substeps
+
+    def reset(self, index: int, rng: np.random.Generator) -> None:
+        """Put worm ``index`` at the start state, drawing its reset noise from ``rng``."""
+        x = straight_positions(self.params)
+        s = self.reset_noise_scale * self.params.length
+        if s > 0:
+            x = x + rng.uniform(-s, s, size=x.shape)
+        self.positions[index] = x
+        self.phase[index] = 0.0
+        self.wave[index] = 0.0
+        self._wave_set[index] = False
+        self.friction[index] = 1.0
+        self.failed[index] = False
+        self.stats[index] = 0
+
+    def step(self, actions: np.ndarray) -> None:
+        """Advance every worm one control interval under clipped ``actions: (N, n_act)``."""
+        before = self._set_moments(actions[:, : self._n_drive])
+        if self.friction_control:
+            m = self.min_friction + (1.0 - self.min_friction) * 0.5 * (
+                actions[:, self._n_drive :] + 1.0
+            )
+            np.maximum(m, FRICTION_FLOOR, out=self.friction)
+        advance(self.params, self.positions, self._moments, self.friction, self._x_new, self.stats)
+        np.not_equal(self.stats[:, FAILED], 0, out=self.failed)
+        if before is not None and self.failed.any():  # a failed step keeps its wave too
+            phase, wave, wave_set = before
+            self.phase[self.failed] = phase[self.failed]
+            self.wave[self.failed] = wave[self.failed]
+            self._wave_set[self.failed] = wave_set[self.failed]
+        self.positions, self._x_new = self._x_new, self.positions
+
+    def observe(self, head: np.ndarray, tail: np.ndarray, rows: slice, moving: bool) -> None:
+        """Joint angles and rates into ``head``; the wave and the friction multipliers into
+        ``tail``; the centroids and the heading of worms ``rows``."""
+        _proprioception(
+            self.positions[rows],
+            self._angles[rows],
+            self.centroid[rows],
+            self.previous_centroid[rows],
+            self.heading[rows],
+            head,
+            self.params.dt,
+            moving,
+        )
+        k = 0
+        if self.action_mode == "wave":
+            tail[:, 0] = np.cos(self.phase[rows])
+            tail[:, 1] = np.sin(self.phase[rows])
+            tail[:, 2:5] = self.wave[rows]
+            k = 5
+        if self.friction_control:
+            tail[:, k:] = self.friction[rows]
+            weights = self.friction[rows, :, None]
+            self.contact_centroid[rows] = (weights * self.positions[rows]).sum(axis=1) / (
+                weights.sum(axis=1)
+            )
+
+    def info(self, index: int | None = None) -> dict:
+        """Diagnostics: arrays with a leading ``(N,)`` axis, or worm ``index``'s values."""
+        rows, take = row_taker(index)
+        return {
+            "centroid": take(self.centroid[rows]),
+            "contact_centroid": take(self.contact_centroid[rows]),
+            # as observed: in float32 (the ids' info has always held the observed heading)
+            "heading": self.heading[rows].astype(np.float32).astype(np.float64),
+            "newton_iterations": take(self.stats[rows, ITERATIONS]),
+            "substep_halvings": take(self.stats[rows, HALVINGS]),
+            "solver_failed": take(self.failed[rows]),
+        }
+
+    def wave_parameters(self) -> np.ndarray:
+        """Wave mode: the wave in force per worm, ``(N, 3)``: amplitude, angular frequency
+        (rad/s) and wave number (rad/L)."""
+        return np.stack(
+            [
+                self.max_moment * 0.5 * (self.wave[:, 0] + 1.0),
+                self.omega_max * 0.5 * (self.wave[:, 1] + 1.0),
+                self.k_max * self.wave[:, 2],
+            ],
+            axis=1,
+        )
+
+    def _set_moments(self, a: np.ndarray):
+        """Fill the per-node moments for this interval from clipped actions ``(N, n_drive)``.
+
+        Wave mode advances the phase and the wave and returns their previous values
+        ``(phase, wave, wave_set)``, for a failed step to restore; moments mode returns None.
+        """
+        if self.action_mode == "moments":
+            np.multiply(a, self.max_moment, out=self._moments[:, 1:-1])
+            return None
+        before = (self.phase, self.wave, self._wave_set.copy())
+        # the first action of an episode sets the wave; later ones steer it through the lag
+        lagged = self.wave + self._wave_alpha * (a - self.wave)
+        self.wave = np.where(self._wave_set[:, None], lagged, a)
+        self._wave_set[:] = True
+        amplitude, omega, k = self.wave_parameters().T
+        dt = self.params.dt
+        phase_mid = self.phase + 0.5 * omega * dt
+        self._moments[:, 1:-1] = travelling_wave(amplitude, phase_mid, k, self._arc_interior)
+        self.phase = (self.phase + omega * dt) % (2.0 * math.pi)
+        return before

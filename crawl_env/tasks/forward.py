@@ -1,0 +1,109 @@
+"""Forward: crawl along +x. The task of ``Worm-v0``, ``WormWave-v1`` and ``Sheet-v0``.
+
+Reward: the displacement of the body centroid along +x in body lengths (the return is the
+net displacement), plus ``-ctrl_cost_weight |a|^2`` (``ctrl_cost_weight`` is 0 by default,
+so that under isotropic friction the return is exactly zero). Observation: for a body with
+a heading (the worm) the heading and the centroid velocity in its frame (forward, left; in
+body lengths per unit time, clipped to ``MAX_SPEED``); for a body without (the sheet) the
+centroid velocity along x and y. Never terminates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from crawl_env.bodies.buffers import row_taker
+from crawl_env.bodies.keywords import SCALE, Real, check_ranges
+
+FORWARD_RANGES = {"ctrl_cost_weight": Real(0.0, SCALE)}  # see crawl_env.bodies.keywords
+MAX_SPEED = 100.0  # observed egocentric speed is clipped to this, body lengths per unit time
+UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
+
+
+@njit(cache=True)
+def _egocentric(centroid, previous, heading, dt, length, max_speed, obs, forward):
+    """Heading and heading-frame velocity into ``obs: (N, 4)``; ``forward`` the step's
+    displacement along +x in body lengths."""
+    for w in range(centroid.shape[0]):
+        vx = (centroid[w, 0] - previous[w, 0]) / (dt * length)
+        vy = (centroid[w, 1] - previous[w, 1]) / (dt * length)
+        hx = heading[w, 0]
+        hy = heading[w, 1]
+        obs[w, 0] = hx
+        obs[w, 1] = hy
+        obs[w, 2] = min(max(hx * vx + hy * vy, -max_speed), max_speed)
+        obs[w, 3] = min(max(-hy * vx + hx * vy, -max_speed), max_speed)
+        forward[w] = (centroid[w, 0] - previous[w, 0]) / length
+
+
+@njit(cache=True)
+def _control_cost(actions, weight, out):
+    """``out = -weight |a|^2`` per row of ``actions`` (summed in order)."""
+    for w in range(actions.shape[0]):
+        squares = 0.0
+        for k in range(actions.shape[1]):
+            squares += actions[w, k] * actions[w, k]
+        out[w] = -weight * squares
+
+
+class Forward:
+    """Crawl along +x (see the module docstring); ``body`` is any ``crawl_env.bodies`` body.
+
+    Buffers: ``reward``, ``reward_forward``, ``reward_ctrl``, ``x_velocity``, ``terminated``
+    ``(N,)``.
+    """
+
+    KEYWORD_RANGES = FORWARD_RANGES
+
+    def __init__(self, body, ctrl_cost_weight: float = 0.0):
+        check_ranges(FORWARD_RANGES, locals())
+        self.body = body
+        self.ctrl_cost_weight = float(ctrl_cost_weight)
+        self._egocentric = body.heading is not None
+        bound = (np.array([1.0, 1.0, MAX_SPEED, MAX_SPEED]) if self._egocentric
+                 else np.full(2, UNBOUNDED))  # fmt: skip
+        self.obs_bounds = (-bound, bound)
+        num = body.num
+        self.reward = np.zeros(num)
+        self.reward_forward = np.zeros(num)
+        self.reward_ctrl = np.zeros(num)
+        self.x_velocity = np.zeros(num)
+        self.terminated = np.zeros(num, dtype=bool)
+
+    def reset(self, index: int, rng: np.random.Generator) -> None:
+        """No state of its own."""
+
+    def observe(self, actions, obs: np.ndarray, rows: slice, moving: bool) -> None:
+        """The step's reward terms and the velocity entries of bodies ``rows``."""
+        body, p = self.body, self.body.params
+        if not moving:
+            obs[:] = 0.0
+            if self._egocentric:
+                obs[:, :2] = body.heading[rows]
+            for buffer in (self.reward, self.reward_forward, self.reward_ctrl, self.x_velocity):
+                buffer[rows] = 0.0
+            return
+        if self._egocentric:
+            _egocentric(body.centroid[rows], body.previous_centroid[rows], body.heading[rows],
+                        p.dt, p.length, MAX_SPEED, obs, self.reward_forward[rows])  # fmt: skip
+            np.divide(self.reward_forward[rows], p.dt, out=self.x_velocity[rows])
+        else:
+            velocity = (body.centroid[rows] - body.previous_centroid[rows]) / (p.length * p.dt)
+            obs[:] = velocity
+            self.x_velocity[rows] = velocity[:, 0]
+            self.reward_forward[rows] = (
+                body.centroid[rows, 0] - body.previous_centroid[rows, 0]
+            ) / p.length
+        _control_cost(actions, self.ctrl_cost_weight, self.reward_ctrl[rows])
+        np.add(self.reward_forward[rows], self.reward_ctrl[rows], out=self.reward[rows])
+
+    def info(self, index: int | None = None) -> dict:
+        """``reward_forward``, ``reward_ctrl``, ``x_position``, ``x_velocity``."""
+        rows, take = row_taker(index)
+        return {
+            "reward_forward": take(self.reward_forward[rows]),
+            "reward_ctrl": take(self.reward_ctrl[rows]),
+            "x_position": take(self.body.centroid[rows, 0]),
+            "x_velocity": take(self.x_velocity[rows]),
+        }
