@@ -8,7 +8,9 @@ For every config and seed this runs ``crawl train CONFIG --seed S`` and then
 the actions replayed with 4x the substeps and, for the worm and the finite-strain sheet, a
 100x tighter Newton tolerance), and prints one row per run: training timesteps and
 wall-clock, the policy's speed, the best open-loop gait's speed over the same duration,
-their ratio, the target ratio of the issue, the solver-refinement change (target < 5%)
+their ratio, the target ratio of the issue, for the worm the policy's share of the optimal
+periodic gait (``agents.optimize``, computed once per worm and cached; target 90% for the
+main job's config), the solver-refinement change (target < 5%)
 and the budget (timesteps, wall-clock) of the first periodic evaluation
 (``eval_history.csv``) at the target speed.
 About 6 minutes per seed for the three linear-sheet and worm configs on 2 cores, and 7
@@ -65,6 +67,7 @@ def bench(name: str, seed: int, out: Path) -> dict:
         "baseline": summary["best_gait_speed"],
         "ratio": summary["speed_ratio"],
         "target": TARGETS[name],
+        "optimum": summary.get("optimum_ratio"),
         "verify": summary["verify_relative_change"],
         "reached": first_reached(metrics["run_dir"], TARGETS[name] * summary["best_gait_speed"]),
         "run_dir": metrics["run_dir"],
@@ -73,13 +76,14 @@ def bench(name: str, seed: int, out: Path) -> dict:
 
 def row(r: dict) -> str:
     met = r["ratio"] >= r["target"] and r["verify"] < VERIFY_LIMIT
+    optimum = "-" if r["optimum"] is None else f"{100 * r['optimum']:.1f}%"
     reached = "never"
     if r["reached"] is not None:
         reached = f"{r['reached'][0] // 1000}k, {r['reached'][1]:.0f} s"
     return (
         f"| `{r['config']}.yaml` | {r['seed']} | {r['timesteps'] // 1000}k"
         f" | {r['wall_clock']:.0f} s | {r['speed']:.4g} | {r['baseline']:.4g}"
-        f" | {r['ratio']:.3f} | {r['target']:g}"
+        f" | {r['ratio']:.3f} | {r['target']:g} | {optimum}"
         f" | {100 * r['verify']:.1f}% | {reached} | {'yes' if met else '**no**'} |"
     )
 
@@ -92,9 +96,9 @@ def main() -> None:
     args = parser.parse_args()
     print(
         "| config | seed | timesteps | train wall-clock | speed | best open-loop | ratio"
-        " | target | verify | target first reached | met |"
+        " | target | of the optimum | verify | target first reached | met |"
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
     for name in args.configs:
         for seed in args.seeds:
             print(row(bench(name, seed, args.out)), flush=True)
