@@ -113,3 +113,26 @@ def test_the_sb3_adapter_reports_a_slot_failure_in_that_env_info_only():
                                           ([{"solver_failed": np.True_}, {}], 1)])  # fmt: skip
 def test_an_absent_key_means_no_failure(infos, count):
     assert count_solver_failures(infos) == count
+
+
+@pytest.mark.slow
+def test_a_ppo_run_on_a_worm_that_sometimes_fails_finishes_and_counts_its_failures(tmp_path):
+    """The real solver, not a stand-in: moments four times the bending stiffness crumple a
+    12-segment worm now and then (about one step in 400 under random actions); 20k steps
+    of PPO go on past every failure and report how many there were."""
+    cfg = config_from_dict(
+        {
+            "env_id": "crawl_env/Worm-v0", "env_kwargs": {"max_moment": 4.0, "n_segments": 12},
+            "n_envs": 4,
+            "total_timesteps": 20_000, "eval_freq": 0, "checkpoint_freq": 0, "eval_episodes": 1,
+            "ppo": {"n_steps": 256, "batch_size": 256, "n_epochs": 2, "net_arch": [16]},
+        }
+    )  # fmt: skip
+    (tmp_path / "baseline.json").write_text(json.dumps({"omega": 31.4, "k": 9.2}))
+    metrics = train(cfg, tmp_path, progress="none")
+    assert metrics["timesteps"] >= 20_000
+    assert metrics["solver_failures"] > 0
+    assert (
+        json.loads((tmp_path / "metrics.json").read_text())["solver_failures"]
+        == (metrics["solver_failures"])
+    )
