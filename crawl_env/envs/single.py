@@ -67,7 +67,7 @@ class SingleBodyEnv(gym.Env):
         ``info["solver_failed"]`` is True); the time limit is the registration's."""
         if self._needs_reset:
             raise ResetNeeded(f"{type(self).__name__}.step() before reset(): call reset() first")
-        self._batch.step(check_action(action, self.action_space.shape)[None])
+        self._batch.step(check_action(action, self.action_space.shape)[None], checked=True)
         if self.render_mode:
             self._track.append(self.centroid)
         return (

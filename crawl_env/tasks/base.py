@@ -116,9 +116,14 @@ class TaskCore:
         self.task.reset(index, rng)
         self.task.observe(None, self._task[row], row, moving=False)
 
-    def step(self, actions) -> None:
-        """Advance every env one step under ``actions: (N, n_act)`` (checked here)."""
-        a = check_action(actions, (self.num, *self.single_action_space.shape))
+    def step(self, actions, checked: bool = False) -> None:
+        """Advance every env one step under ``actions: (N, n_act)``: checked and clipped
+        here unless ``checked`` (the caller ran ``check_action`` already)."""
+        a = (
+            actions
+            if checked
+            else check_action(actions, (self.num, *self.single_action_space.shape))
+        )
         self.body.step(a)
         self._observe(slice(None), a, moving=True)
 

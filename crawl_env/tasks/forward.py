@@ -22,36 +22,44 @@ UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded 
 
 
 @njit(cache=True)
-def _egocentric(centroid, previous, heading, dt, length, max_speed, obs, forward):
-    """Heading and heading-frame velocity into ``obs: (N, 4)``; ``forward`` the step's
-    displacement along +x in body lengths."""
+def _forward(centroid, previous, heading, actions, dt, length, max_speed, weight, obs, terms):
+    """One pass over the bodies: the task's observation ``obs`` (with a ``heading``: the
+    heading and the velocity in its frame, clipped to ``max_speed``; without: the velocity
+    along x and y) and ``terms: (N, 4)`` = reward, forward displacement (body lengths),
+    control cost, x velocity."""
     for w in range(centroid.shape[0]):
-        vx = (centroid[w, 0] - previous[w, 0]) / (dt * length)
-        vy = (centroid[w, 1] - previous[w, 1]) / (dt * length)
-        hx = heading[w, 0]
-        hy = heading[w, 1]
-        obs[w, 0] = hx
-        obs[w, 1] = hy
-        obs[w, 2] = min(max(hx * vx + hy * vy, -max_speed), max_speed)
-        obs[w, 3] = min(max(-hy * vx + hx * vy, -max_speed), max_speed)
-        forward[w] = (centroid[w, 0] - previous[w, 0]) / length
-
-
-@njit(cache=True)
-def _control_cost(actions, weight, out):
-    """``out = -weight |a|^2`` per row of ``actions`` (summed in order)."""
-    for w in range(actions.shape[0]):
+        dx = centroid[w, 0] - previous[w, 0]
+        forward = dx / length
+        if heading.shape[0] > 0:
+            vx = dx / (dt * length)
+            vy = (centroid[w, 1] - previous[w, 1]) / (dt * length)
+            hx = heading[w, 0]
+            hy = heading[w, 1]
+            obs[w, 0] = hx
+            obs[w, 1] = hy
+            obs[w, 2] = min(max(hx * vx + hy * vy, -max_speed), max_speed)
+            obs[w, 3] = min(max(-hy * vx + hx * vy, -max_speed), max_speed)
+            x_velocity = forward / dt
+        else:
+            vx = dx / (length * dt)
+            obs[w, 0] = vx
+            obs[w, 1] = (centroid[w, 1] - previous[w, 1]) / (length * dt)
+            x_velocity = vx
         squares = 0.0
         for k in range(actions.shape[1]):
             squares += actions[w, k] * actions[w, k]
-        out[w] = -weight * squares
+        ctrl = -weight * squares
+        terms[w, 0] = forward + ctrl
+        terms[w, 1] = forward
+        terms[w, 2] = ctrl
+        terms[w, 3] = x_velocity
 
 
 class Forward:
     """Crawl along +x (see the module docstring); ``body`` is any ``crawl_env.bodies`` body.
 
     Buffers: ``reward``, ``reward_forward``, ``reward_ctrl``, ``x_velocity``, ``terminated``
-    ``(N,)``.
+    ``(N,)`` (the first four are the columns of ``terms: (N, 4)``).
     """
 
     KEYWORD_RANGES = FORWARD_RANGES
@@ -65,11 +73,10 @@ class Forward:
                  else np.full(2, UNBOUNDED))  # fmt: skip
         self.obs_bounds = (-bound, bound)
         num = body.num
-        self.reward = np.zeros(num)
-        self.reward_forward = np.zeros(num)
-        self.reward_ctrl = np.zeros(num)
-        self.x_velocity = np.zeros(num)
+        self.terms = np.zeros((num, 4))
+        self.reward, self.reward_forward, self.reward_ctrl, self.x_velocity = self.terms.T
         self.terminated = np.zeros(num, dtype=bool)
+        self._no_heading = np.zeros((0, 2))
 
     def reset(self, index: int, rng: np.random.Generator) -> None:
         """No state of its own."""
@@ -81,22 +88,11 @@ class Forward:
             obs[:] = 0.0
             if self._egocentric:
                 obs[:, :2] = body.heading[rows]
-            for buffer in (self.reward, self.reward_forward, self.reward_ctrl, self.x_velocity):
-                buffer[rows] = 0.0
+            self.terms[rows] = 0.0
             return
-        if self._egocentric:
-            _egocentric(body.centroid[rows], body.previous_centroid[rows], body.heading[rows],
-                        p.dt, p.length, MAX_SPEED, obs, self.reward_forward[rows])  # fmt: skip
-            np.divide(self.reward_forward[rows], p.dt, out=self.x_velocity[rows])
-        else:
-            velocity = (body.centroid[rows] - body.previous_centroid[rows]) / (p.length * p.dt)
-            obs[:] = velocity
-            self.x_velocity[rows] = velocity[:, 0]
-            self.reward_forward[rows] = (
-                body.centroid[rows, 0] - body.previous_centroid[rows, 0]
-            ) / p.length
-        _control_cost(actions, self.ctrl_cost_weight, self.reward_ctrl[rows])
-        np.add(self.reward_forward[rows], self.reward_ctrl[rows], out=self.reward[rows])
+        heading = body.heading[rows] if self._egocentric else self._no_heading
+        _forward(body.centroid[rows], body.previous_centroid[rows], heading, actions, p.dt,
+                 p.length, MAX_SPEED, self.ctrl_cost_weight, obs, self.terms[rows])  # fmt: skip
 
     def info(self, index: int | None = None) -> dict:
         """``reward_forward``, ``reward_ctrl``, ``x_position``, ``x_velocity``."""
