@@ -7,6 +7,10 @@
   ``inchworm_action`` and ``rollout_inchworm``.
 * The sheet's two-band contraction cycle without lifting (its two halves contracting out
   of phase), ``two_band_action`` and ``rollout_two_band``.
+* The worm's two-mode shape cycle for turning (front half bent, both halves, back half,
+  none), ``turn_cycle_action``, and the circling wave (the travelling wave plus a constant
+  bias moment), ``biased_wave_action``; ``rollout_worm_batch`` runs either, one gait per
+  env of a native vector env of the turning or the goal task.
 
 ``agents.baseline`` searches each family for its best member; the paper's figure scripts
 (``agents.paper``) and the demo run them too.
@@ -155,3 +159,95 @@ def rollout_two_band(
         total += env.step(np.array(actions))[1]
     env.close()
     return total
+
+
+def turn_cycle_action(
+    step: int, params, amplitude, steps_per_phase, reverse: bool = False
+) -> np.ndarray:
+    """Worm action ``(n_segments - 1,)`` of the two-mode shape cycle at control step ``step``.
+
+    Four phases of ``steps_per_phase`` steps: the front half bent (moment ``amplitude``, in
+    action units, at the interior nodes with ``s_i < L/2``), both halves, the back half
+    (``s_i > L/2``), none; ``reverse`` runs the loop backwards from the same straight start
+    (back half, both, front half, none). ``amplitude`` and ``steps_per_phase`` may be
+    ``(N,)`` arrays, one cycle per env: the action is then ``(N, n_segments - 1)``.
+    """
+    s, half = params.arc_length[1:-1], 0.5 * params.length
+    front, back = s < half, s > half
+    bent = np.array([front, front | back, back, np.zeros_like(front)], dtype=np.float32)
+    if reverse:
+        bent = bent[[2, 1, 0, 3]]
+    phase = (step // np.asarray(steps_per_phase)) % 4
+    return np.asarray(amplitude, dtype=np.float32)[..., None] * bent[phase]
+
+
+def biased_wave_action(
+    step: int, params, max_moment: float, amplitude: float, omega: float, k: float, bias
+) -> np.ndarray:
+    """Worm action of the travelling wave ``(amplitude, omega, k)`` plus the constant
+    moment ``bias`` (action units, ``(N,)`` for one bias per env), clipped to ``[-1, 1]``:
+    the wave crawls, the bias bends the body to one side, so the worm crawls round a
+    circle (a positive bias turns it clockwise)."""
+    wave = held_wave(params, step, amplitude, omega, k) / max_moment
+    biased = wave + np.asarray(bias, dtype=float)[..., None]
+    return np.clip(biased, -1.0, 1.0).astype(np.float32)
+
+
+def rollout_worm_batch(
+    env_id: str,
+    action_of_step,
+    n_steps: int,
+    num_envs: int,
+    env_kwargs: dict | None = None,
+    seeds: list[int] | None = None,
+) -> dict:
+    """Run ``num_envs`` worms of ``env_id`` (a worm id with a native vector env) for
+    ``n_steps`` steps as one vector env without a time limit, each from ``reset(seed)``
+    (``seeds``, default 0 for every env; ``reset_noise_scale`` from ``env_kwargs``), the
+    actions of step ``t`` ``action_of_step(t): (num_envs, n_act)``.
+
+    Returns ``centroid: (n_steps + 1, N, 2)``, ``info`` (the last step's, batched),
+    ``first_done: (N,)`` (the first step, counted from 1, that terminated each env, 0 if
+    none) and ``done_info`` (each env's info of that step, batched; the last step's for
+    an env that never terminated). An env that terminates is reset (``SAME_STEP``) and runs
+    on; what follows its first termination is not reported.
+    """
+    env = gym.make_vec(
+        env_id,
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        max_episode_steps=None,
+        **(env_kwargs or {}),
+    )
+    _, info = env.reset(seed=[0] * num_envs if seeds is None else list(seeds))
+    body = env.unwrapped.core.body
+    centroid = [body.centroid.copy()]
+    first_done = np.zeros(num_envs, dtype=np.int64)
+    done_info: dict = {}
+    for step in range(n_steps):
+        _, _, terminated, _, info = env.step(action_of_step(step))
+        new = terminated & (first_done == 0)
+        if new.any():
+            for key, value in measurements(info["final_info"]).items():
+                done_info.setdefault(key, value.copy())[new] = value[new]
+            first_done[new] = step + 1
+        centroid.append(body.centroid.copy())
+    env.close()
+    last = measurements(info)
+    for key, value in last.items():
+        done_info.setdefault(key, value.copy())[first_done == 0] = value[first_done == 0]
+    return {
+        "centroid": np.asarray(centroid),
+        "info": last,
+        "first_done": first_done,
+        "done_info": done_info,
+    }
+
+
+def measurements(info: dict) -> dict:
+    """A vector env's batched info without Gymnasium's masks and the autoreset's entries."""
+    return {
+        key: value
+        for key, value in info.items()
+        if not key.startswith("_") and key not in ("final_obs", "final_info")
+    }

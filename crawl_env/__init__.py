@@ -2,17 +2,21 @@
 
 Importing the package registers its environment ids with Gymnasium (idempotently):
 
-=============================  =========  ================================================
-id                             body       what it is
-=============================  =========  ================================================
-``crawl_env/Worm-v0``          worm       the overdamped worm driven by bending moments
-                                          (Example 2)
-``crawl_env/WormWave-v1``      worm       the same worm, actions are travelling-wave
-                                          parameters
-``crawl_env/Sheet-v0``         sheet      the contractile finite-element sheet (Example 1)
-=============================  =========  ================================================
+=============================  =========  =======  =======================================
+id                             body       task     what it is
+=============================  =========  =======  =======================================
+``crawl_env/Worm-v0``          worm       forward  the overdamped worm driven by bending
+                                                   moments (Example 2)
+``crawl_env/WormWave-v1``      worm       forward  the same worm, actions are
+                                                   travelling-wave parameters
+``crawl_env/Sheet-v0``         sheet      forward  the contractile finite-element sheet
+                                                   (Example 1)
+``crawl_env/WormTurn-v0``      worm       turn     the worm rewarded for its rotation
+``crawl_env/WormGoal-v0``      worm       goal     the worm steering to a goal point
+=============================  =========  =======  =======================================
 
-``body_of(env_id)`` reads the body from the table (``ENV_SPECS``).
+``body_of(env_id)`` and ``task_of(env_id)`` read the body and the task from the table
+(``ENV_SPECS``).
 
 The physics follows J. J. Munoz, L. Condamin and D. Doste, *On the net displacement of
 contact surface centroid in contractile bodies*: under homogeneous isotropic viscous
@@ -38,9 +42,11 @@ __version__ = "0.1.0"
 
 
 class EnvEntry(NamedTuple):
-    """One registered id. ``body`` names the body it simulates (``"worm"`` or ``"sheet"``):
-    the one place that says so, for code that depends on it (the open-loop gait family of
-    ``agents.baseline``, the solver refinement of ``crawl eval --verify``, ...)."""
+    """One registered id. ``body`` names the body it simulates (``"worm"`` or ``"sheet"``)
+    and ``task`` what it is asked to do (``"forward"``: crawl along +x, ``"turn"``: rotate,
+    ``"goal"``: reach a goal point): the one place that says so, for code that depends on it
+    (the open-loop gait family of ``agents.baseline``, the solver refinement of ``crawl eval
+    --verify``, the metric ``crawl eval`` reports, ...)."""
 
     id: str
     entry_point: str
@@ -48,6 +54,7 @@ class EnvEntry(NamedTuple):
     kwargs: dict
     max_episode_steps: int
     body: str
+    task: str = "forward"
 
 
 ENV_SPECS: tuple[EnvEntry, ...] = (
@@ -75,8 +82,27 @@ ENV_SPECS: tuple[EnvEntry, ...] = (
         200,
         "sheet",
     ),
+    EnvEntry(
+        "crawl_env/WormTurn-v0",
+        "crawl_env.envs.worm_turn:WormTurnEnv",
+        "crawl_env.vector:WormTurnVectorEnv",
+        {},
+        1000,
+        "worm",
+        "turn",
+    ),
+    EnvEntry(
+        "crawl_env/WormGoal-v0",
+        "crawl_env.envs.worm_goal:WormGoalEnv",
+        "crawl_env.vector:WormGoalVectorEnv",
+        {},
+        1000,
+        "worm",
+        "goal",
+    ),
 )
 BODIES = ("worm", "sheet")
+TASKS = ("forward", "turn", "goal")
 
 
 def register_envs() -> None:
@@ -92,17 +118,39 @@ def register_envs() -> None:
             )
 
 
-def body_of(env_id: str) -> str:
-    """The body (``"worm"`` or ``"sheet"``) of a crawl_env id; ``ValueError`` for others."""
+def entry_of(env_id: str) -> EnvEntry:
+    """The registry entry of a crawl_env id; ``ValueError`` for others."""
     for entry in ENV_SPECS:
         if entry.id == env_id:
-            return entry.body
+            return entry
     known = ", ".join(entry.id for entry in ENV_SPECS)
     raise ValueError(f"env_id {env_id!r} is not a crawl_env id; known: {known}")
+
+
+def body_of(env_id: str) -> str:
+    """The body (``"worm"`` or ``"sheet"``) of a crawl_env id; ``ValueError`` for others."""
+    return entry_of(env_id).body
+
+
+def task_of(env_id: str) -> str:
+    """The task (``"forward"``, ``"turn"`` or ``"goal"``) of a crawl_env id; ``ValueError``
+    for others."""
+    return entry_of(env_id).task
 
 
 register_envs()
 
 ENV_IDS: tuple[str, ...] = tuple(entry.id for entry in ENV_SPECS)
 
-__all__ = ["BODIES", "ENV_IDS", "ENV_SPECS", "EnvEntry", "body_of", "register_envs", "__version__"]
+__all__ = [
+    "BODIES",
+    "ENV_IDS",
+    "ENV_SPECS",
+    "TASKS",
+    "EnvEntry",
+    "body_of",
+    "entry_of",
+    "register_envs",
+    "task_of",
+    "__version__",
+]

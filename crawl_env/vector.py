@@ -1,8 +1,9 @@
 """Native batched vector envs: one array computation steps every env of the batch.
 
-``gym.make_vec("crawl_env/Worm-v0", num_envs=N)`` returns a :class:`WormVectorEnv`, and
-``gym.make_vec("crawl_env/Sheet-v0", num_envs=N)`` a :class:`SheetVectorEnv` (the ids
-register them as their ``vector_entry_point``): the worms, or the sheets, are stepped
+``gym.make_vec("crawl_env/Worm-v0", num_envs=N)`` returns a :class:`WormVectorEnv`,
+``gym.make_vec("crawl_env/Sheet-v0", num_envs=N)`` a :class:`SheetVectorEnv`, and the worm's
+other tasks :class:`WormTurnVectorEnv` and :class:`WormGoalVectorEnv` (the ids register
+them as their ``vector_entry_point``): the worms, or the sheets, are stepped
 together by the batched physics kernel (``advance`` for the worm, ``Sheet.step_batch`` for
 the sheet: shared stiffness, per-sheet friction), with no Python loop over envs, and the
 result is the same, to round-off, as ``SyncVectorEnv`` over single envs with the same seeds
@@ -29,6 +30,8 @@ from gymnasium.vector.utils import batch_space
 from crawl_env.bodies.keywords import check_keyword_names
 from crawl_env.envs.sheet import SheetForward
 from crawl_env.envs.worm import WormForward
+from crawl_env.envs.worm_goal import WormGoal
+from crawl_env.envs.worm_turn import WormTurn
 from crawl_env.physics.checks import check_int
 
 
@@ -138,10 +141,30 @@ class WormVectorEnv(BatchVectorEnv):
     ``max_episode_steps``; each env's reset noise comes from its own seeded generator.
     """
 
+    core_class = WormForward
+
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 1000, **kwargs):
         super().__init__(
-            _build_core(type(self).__name__, WormForward, num_envs, kwargs), max_episode_steps
+            _build_core(type(self).__name__, self.core_class, num_envs, kwargs),
+            max_episode_steps,
         )
+
+
+class WormTurnVectorEnv(WormVectorEnv):
+    """``num_envs`` worms of ``crawl_env/WormTurn-v0`` stepped as one batch; accepts every
+    keyword argument of ``WormTurnEnv`` (except ``render_mode``) and ``max_episode_steps``."""
+
+    core_class = WormTurn
+
+
+class WormGoalVectorEnv(WormVectorEnv):
+    """``num_envs`` worms of ``crawl_env/WormGoal-v0`` stepped as one batch; accepts every
+    keyword argument of ``WormGoalEnv`` (except ``render_mode``) and ``max_episode_steps``.
+    Each env draws its goals from its own seeded generator (after the reset noise), so a
+    slot's goals are those of a single env reset with the same seed; a slot that reaches
+    its goal is terminated and, ``SAME_STEP``, reset with a new goal."""
+
+    core_class = WormGoal
 
 
 class SheetVectorEnv(BatchVectorEnv):

@@ -58,14 +58,14 @@ def _velocity(params: WormParams, moments: np.ndarray):
     return rhs
 
 
-def reference_trajectory(
-    params: WormParams, seconds: float, rtol: float = 1e-9, **gait
-) -> np.ndarray:
-    """Converged Radau solution of the same ODE with the same held moments."""
+def reference_positions(params: WormParams, moments_of_step, n_steps: int, rtol: float = 1e-9):
+    """Converged Radau solution of the worm's ODE from the straight start, the moments
+    ``moments_of_step(step): (n_segments - 1,)`` held over each control interval: the node
+    positions ``(n_nodes, 2)`` after each of ``n_steps`` steps."""
     x = straight_positions(params).ravel()
-    for step in range(int(round(seconds / params.dt))):
+    for step in range(n_steps):
         moments = np.zeros(params.n_nodes)
-        moments[1:-1] = held_wave(params, step, **gait)
+        moments[1:-1] = moments_of_step(step)
         sol = solve_ivp(
             _velocity(params, moments),
             (0.0, params.dt),
@@ -75,7 +75,16 @@ def reference_trajectory(
             atol=1e-3 * rtol,
         )
         x = sol.y[:, -1]
-    return x.reshape(params.n_nodes, 2)
+        yield x.reshape(params.n_nodes, 2)
+
+
+def reference_trajectory(
+    params: WormParams, seconds: float, rtol: float = 1e-9, **gait
+) -> np.ndarray:
+    """Converged Radau solution of the same ODE with the same held wave: the last state."""
+    n_steps = int(round(seconds / params.dt))
+    *_, x = reference_positions(params, lambda step: held_wave(params, step, **gait), n_steps, rtol)
+    return x
 
 
 @pytest.fixture(scope="session")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import math
 
 import gymnasium as gym
 import pytest
@@ -43,6 +44,8 @@ def documented(cell: str):
     text = cell.strip("`").strip()
     if text in ("None", "True", "False"):
         return {"None": None, "True": True, "False": False}[text]
+    if text in ("pi", "-pi"):
+        return math.copysign(math.pi, -1.0 if text[0] == "-" else 1.0)
     if text[:1] in "\"'":
         return text.strip("\"'")
     try:

@@ -11,11 +11,12 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+import crawl_env
 from crawl_env.bodies.keywords import Choice, Flag, Int, Real, keyword_names
-from crawl_env.envs.sheet import SheetEnv
 from crawl_env.envs.worm import WormEnv
+from tests.envs.test_docs import env_class
 
-ENV_CLASSES = (WormEnv, SheetEnv)
+ENV_CLASSES = tuple(dict.fromkeys(env_class(env_id) for env_id in crawl_env.ENV_IDS))
 
 
 def ranges_of(env_class) -> dict:

@@ -12,6 +12,8 @@ from agents.vec_env import SB3VecEnv
 
 VECTOR_IDS = [i for i in crawl_env.ENV_IDS if gym.spec(i).vector_entry_point]
 KWARGS = {"reset_noise_scale": 0.003, "max_episode_steps": 7}
+REWARD_TERMS = {"forward": ("reward_forward",), "turn": ("reward_rotation", "rotation"),
+                "goal": ("reward_progress", "goal", "goal_distance")}  # fmt: skip
 
 
 def actions_for(space: gym.spaces.Box, steps: int, seed: int = 0) -> np.ndarray:
@@ -47,9 +49,10 @@ def test_native_vector_env_matches_sync_vector_env_across_autoresets(env_id):
             assert np.array_equal(info_n["_final_obs"], info_s["_final_obs"])
             for i in done:
                 assert np.allclose(info_n["final_obs"][i], info_s["final_obs"][i], atol=1e-12)
-                assert info_n["final_info"]["reward_forward"][i] == pytest.approx(
-                    info_s["final_info"]["reward_forward"][i], abs=1e-15
-                )
+                for key in ("centroid", *REWARD_TERMS[crawl_env.task_of(env_id)]):
+                    assert np.allclose(
+                        info_n["final_info"][key][i], info_s["final_info"][key][i], atol=1e-15
+                    ), key
 
 
 def test_centroids_are_still_under_isotropic_friction_in_a_batch():

@@ -13,7 +13,10 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import crawl_env
 from crawl_env.envs.worm import WormEnv
 
-WORM_IDS = [i for i in crawl_env.ENV_IDS if "Worm" in i]
+WORM_IDS = [e.id for e in crawl_env.ENV_SPECS if e.body == "worm"]
+# the ids whose reward is a change of the centroid (along +x, towards a goal): zero under
+# isotropic friction (turning is not: tests/envs/test_worm_turn.py)
+CENTROID_REWARD_IDS = [e.id for e in crawl_env.ENV_SPECS if e.body == "worm" and e.task != "turn"]
 
 
 @pytest.mark.parametrize("env_id", crawl_env.ENV_IDS)
@@ -48,7 +51,7 @@ def test_same_seed_gives_identical_trajectories(env_id):
     assert np.array_equal(rollout(), rollout())
 
 
-@pytest.mark.parametrize("env_id", WORM_IDS)
+@pytest.mark.parametrize("env_id", CENTROID_REWARD_IDS)
 def test_return_is_zero_under_isotropic_friction_for_random_policies(env_id):
     env = gym.make(env_id, friction="isotropic", reset_noise_scale=0.005)
     env.action_space.seed(0)
