@@ -1,12 +1,16 @@
 """Open-loop baselines: the best gait of a fixed family, to compare every agent with.
 
-* Worm envs: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
+* Worm envs crawling forward: a grid over the paper's travelling wave
+  ``M_i = A sin(omega t - k s_i)``.
+* WormTurn-v0 and WormGoal-v0: the turning families and the aimed circling wave of
+  ``agents.steering`` (on the best travelling wave of the worm's body).
 * Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
   timing (steps per half cycle) and the rear/front split searched; without friction control
   (``friction_control=False``, nothing can be lifted) the two-band cycle
   (``agents.gaits.two_band_action``) with its period, phase and amplitude searched.
 
-``best_for`` / ``speed_for`` pick the family from the env id's body (``crawl_env.body_of``).
+``best_for`` / ``speed_for`` pick the family from the env id's body and task
+(``crawl_env.body_of``, ``crawl_env.task_of``).
 
 
 The amplitude is ``max_moment`` (the largest moment an action can ask for). The default grid
@@ -25,9 +29,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from agents import steering
 from agents.gaits import rollout_inchworm, rollout_two_band, rollout_wave
 from agents.runfiles import write_json
-from crawl_env import body_of
+from agents.tasks import measure_of
+from crawl_env import body_of, task_of
 
 INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
 TWO_BAND_PERIODS = (2, 3, 4, 5, 6, 8, 10, 12, 14, 16, 20, 24, 32, 40)  # control steps
@@ -166,6 +172,14 @@ def two_band_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
 
 def best_for(env_id: str, env_kwargs: dict) -> dict:
     """The best open-loop gait of the env's family (a few seconds of rollouts)."""
+    task = task_of(env_id)
+    if task in ("turn", "goal"):
+        wave = best_gait(steering.body_kwargs(env_kwargs))
+        if task == "goal":
+            return {"kind": "worm-goal", "omega": wave["omega"], "k": wave["k"],
+                    "biases": list(steering.GOAL_BIASES)}  # fmt: skip
+        rows = steering.turn_grid(env_kwargs, wave)
+        return {"kind": "worm-turn", **max(rows, key=lambda row: row["rate"])}
     if body_of(env_id) == "sheet" and env_kwargs.get("friction_control", True):
         rows = inchworm_grid(env_kwargs)
         return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
@@ -175,8 +189,16 @@ def best_for(env_id: str, env_kwargs: dict) -> dict:
     return {"kind": "worm-wave", **best_gait(env_kwargs)}
 
 
-def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
-    """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
+def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict, seeds=(0,)) -> float:
+    """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured;
+    for turning, its turning rate (rad/s); for a goal, its mean speed of closing on the
+    goals of the episodes ``seeds`` (each at most ``seconds`` long)."""
+    if gait.get("kind") == "worm-turn":
+        return float(steering.turn_rates([gait], seconds, env_kwargs)[0])
+    if gait.get("kind") == "worm-goal":
+        dt = steering.worm_dt(env_kwargs)
+        episodes = steering.goal_episodes(gait, env_kwargs, seeds, int(round(seconds / dt)))
+        return steering.goal_summary(episodes, dt)["mean_speed"]
     if gait.get("kind") == "sheet-two-band":
         dt = sheet_dt(env_kwargs)
         n_steps = int(round(seconds / dt))
@@ -196,6 +218,10 @@ def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> floa
 
 def describe(gait: dict) -> str:
     """The gait's family and parameters, e.g. ``wave omega=31.42 rad/s, k=9.16 rad/L``."""
+    if gait.get("kind") == "worm-turn":
+        return steering.describe_turn(gait)
+    if gait.get("kind") == "worm-goal":
+        return steering.describe_goal(gait)
     if gait.get("kind") == "sheet-two-band":
         return (
             f"two-band cycle: period {gait['period_steps']} steps, front lagging by "
@@ -209,24 +235,43 @@ def describe(gait: dict) -> str:
     return f"wave omega={gait['omega']:.2f} rad/s, k={gait['k']:.2f} rad/L"
 
 
-GAIT_PARAMETERS = ("kind", "omega", "k", "contract_steps", "relax_steps", "rear_bands",
-                   "period_steps", "phase", "amplitude")  # fmt: skip
+GAIT_PARAMETERS = ("kind", "family", "omega", "k", "contract_steps", "relax_steps",
+                   "rear_bands", "period_steps", "phase", "amplitude", "steps_per_phase",
+                   "bias", "biases")  # fmt: skip
 
 
 def units(env_id: str) -> tuple[str, str]:
-    """``(speed unit, time unit)``: ``L/s`` and ``s`` for the worm; for the sheet, whose time
-    unit is its viscous time ``mu L^2 / E``, ``L per unit time`` and ``time units``."""
-    return ("L/s", "s") if body_of(env_id) == "worm" else ("L per unit time", "time units")
+    """``(rate unit, time unit)``: ``L/s`` (``rad/s`` for turning) and ``s`` for the worm;
+    for the sheet, whose time unit is its viscous time ``mu L^2 / E``, ``L per unit time``
+    and ``time units``."""
+    time_unit = "s" if body_of(env_id) == "worm" else "time units"
+    return measure_of(env_id).rate_unit, time_unit
 
 
-def best_gait_over(run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float) -> dict:
+def best_gait_over(
+    run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float, seeds=(0,)
+) -> dict:
     """The best open-loop gait of the env (``baseline.json`` of the run dir, computed if
     missing) and its speed over ``seconds``, the evaluation's duration: the one record of
     "the best gait" in ``metrics.json``, ``eval.json`` and the printouts, as
-    ``best_gait`` (its parameters), ``best_gait_speed`` and ``best_gait_seconds``."""
+    ``best_gait`` (its parameters), ``best_gait_speed`` and ``best_gait_seconds``. For a
+    goal, over the evaluation's episodes ``seeds`` (``seconds``: their time limit), with
+    ``best_gait_success_rate`` and ``best_gait_median_time_to_goal`` (s)."""
     gait = load_or_compute_best(run_dir, env_id, env_kwargs)
+    summary = {"best_gait": {key: gait[key] for key in GAIT_PARAMETERS if key in gait}}
+    if gait.get("kind") == "worm-goal":
+        dt = steering.worm_dt(env_kwargs)
+        episodes = steering.goal_episodes(gait, env_kwargs, seeds, int(round(seconds / dt)))
+        goal = steering.goal_summary(episodes, dt)
+        return {
+            **summary,
+            "best_gait_speed": goal["mean_speed"],
+            "best_gait_seconds": seconds,
+            "best_gait_success_rate": goal["success_rate"],
+            "best_gait_median_time_to_goal": goal["median_time_to_goal"],
+        }
     return {
-        "best_gait": {key: gait[key] for key in GAIT_PARAMETERS if key in gait},
+        **summary,
         "best_gait_speed": speed_for(env_id, gait, seconds, env_kwargs),
         "best_gait_seconds": seconds,
     }
@@ -301,29 +346,65 @@ def run_worm_wave(omegas, ks, seconds: float, out: Path, env_kwargs: dict | None
 def run_sheet_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-inchworm`` job: CSV of every timing and the best as JSON."""
     rows = inchworm_grid(env_kwargs, seconds)
-    return write_sheet_grid("sheet-inchworm", rows, seconds, out, env_kwargs)
+    return write_grid("sheet-inchworm", rows, seconds, out, env_kwargs)
 
 
 def run_sheet_two_band(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-two-band`` job: CSV of every cycle and the best as JSON."""
     rows = two_band_grid(env_kwargs, seconds)
-    return write_sheet_grid("sheet-two-band", rows, seconds, out, env_kwargs)
+    return write_grid("sheet-two-band", rows, seconds, out, env_kwargs)
 
 
-def write_sheet_grid(
-    kind: str, rows: list[dict], seconds: float, out: Path, env_kwargs: dict | None
+def run_worm_turn(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline worm-turn`` job: every turning gait (``agents.steering``) over
+    ``seconds`` as CSV, the fastest turner as JSON."""
+    env_kwargs = env_kwargs or {}
+    wave = best_gait(steering.body_kwargs(env_kwargs))
+    rows = steering.turn_grid(env_kwargs, wave, seconds)
+    return write_grid("worm-turn", rows, seconds, out, env_kwargs, key="rate")
+
+
+def run_worm_goal(episodes: int, seed: int, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline worm-goal`` job: the aimed circling wave in the seeded episodes
+    ``seed, seed + 1, ...`` of WormGoal-v0, each as a row of ``worm_goal_episodes.csv``; the
+    gait and its success rate, median time and mean speed in ``worm_goal_best.json``."""
+    env_kwargs = env_kwargs or {}
+    gait = best_for("crawl_env/WormGoal-v0", env_kwargs)
+    env = gym.make("crawl_env/WormGoal-v0", **env_kwargs)
+    seeds = list(range(seed, seed + episodes))
+    rows = steering.goal_episodes(gait, env_kwargs, seeds, env.spec.max_episode_steps)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "worm_goal_episodes.csv", "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=["seed", *rows[0]])
+        writer.writeheader()
+        writer.writerows({"seed": s, **row} for s, row in zip(seeds, rows, strict=True))
+    dt = env.unwrapped.params.dt
+    best = {**gait, **steering.goal_summary(rows, dt), "episodes": episodes, "seed": seed,
+            "seconds": env.spec.max_episode_steps * dt, "env_kwargs": env_kwargs}  # fmt: skip
+    (out / "worm_goal_best.json").write_text(json.dumps(best, indent=2))
+    return best
+
+
+def write_grid(
+    kind: str,
+    rows: list[dict],
+    seconds: float,
+    out: Path,
+    env_kwargs: dict | None,
+    key: str = "speed",
 ) -> dict:
-    """Write ``<kind>_grid.csv`` (every row) and ``<kind>_best.json`` (the fastest) in
-    ``out`` (dashes as underscores); return the best."""
+    """Write ``<kind>_grid.csv`` (every row) and ``<kind>_best.json`` (the row of the
+    largest ``key``) in ``out`` (dashes as underscores); return the best."""
     out.mkdir(parents=True, exist_ok=True)
     name = kind.replace("-", "_")
+    fields = list(dict.fromkeys(field for row in rows for field in row))
     with open(out / f"{name}_grid.csv", "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+        writer = csv.DictWriter(stream, fieldnames=fields)
         writer.writeheader()
         writer.writerows(rows)
     best = {
         "kind": kind,
-        **max(rows, key=lambda row: row["speed"]),
+        **max(rows, key=lambda row: row[key]),
         "seconds": seconds,
         "env_kwargs": env_kwargs or {},
     }

@@ -5,6 +5,8 @@
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
     crawl baseline sheet-two-band                # finite sheet, no lifting: two-band cycles
+    crawl baseline worm-turn                     # WormTurn-v0: shape cycles, circling waves
+    crawl baseline worm-goal                     # WormGoal-v0: the circling wave aimed at goals
     crawl optimize worm-periodic                 # the optimal periodic gait (the yardstick)
     crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl paper optimum                          # the optimal gait against K and max_moment
@@ -166,6 +168,36 @@ def add_baseline_parser(subparsers) -> None:
         {"kinematics": "finite", "friction_control": False},
         common,
     )
+    turn = kinds.add_parser(
+        "worm-turn",
+        help="WormTurn-v0's open-loop turners: the two-mode shape cycle (amplitude, steps per "
+        "phase) and the circling wave (bias) searched",
+        parents=[common],
+    )
+    turn.add_argument(
+        "--seconds", type=float, default=50.0, help="rollout duration, s (default: 50)"
+    )
+    goal = kinds.add_parser(
+        "worm-goal",
+        help="WormGoal-v0's open-loop baseline: the best wave plus a bias aimed at each goal, "
+        "over seeded episodes",
+        parents=[common],
+    )
+    goal.add_argument("--episodes", type=int, default=100, help="episodes (default: 100)")
+    goal.add_argument(
+        "--seed",
+        type=int,
+        default=10_000,
+        help="the first episode's seed (default: 10000, crawl eval's for a run of seed 0)",
+    )
+    for parser in (turn, goal):
+        parser.add_argument(
+            "--env-kwargs", type=json_mapping, default={}, help="env kwargs as JSON"
+        )
+        parser.add_argument(
+            "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
+        )
+        parser.set_defaults(command=run_worm_task_baseline)
 
 
 def add_sheet_baseline(kinds, name: str, help_text: str, env_kwargs: dict, common) -> None:
@@ -202,6 +234,36 @@ def run_sheet_baseline(args) -> None:
     )
     stem = Path(args.out) / args.kind.replace("-", "_")
     wrote([stem.with_name(stem.name + "_grid.csv"), stem.with_name(stem.name + "_best.json")])
+
+
+def run_worm_task_baseline(args) -> None:
+    """``crawl baseline worm-turn`` and ``worm-goal``: the steering tasks' open-loop gaits."""
+    require_extra("matplotlib")
+    import gymnasium as gym
+
+    from agents import baseline
+
+    env_id = {"worm-turn": "crawl_env/WormTurn-v0", "worm-goal": "crawl_env/WormGoal-v0"}
+    with user_errors("--env-kwargs"):
+        gym.make(env_id[args.kind], **args.env_kwargs).close()  # validates
+    out = Path(args.out)
+    if args.kind == "worm-turn":
+        best = baseline.run_worm_turn(args.seconds, out, args.env_kwargs)
+        print(
+            f"best turner: {baseline.describe(best)}: {best['rate']:.4g} rad/s "
+            f"(rotation {best['rotation']:.4g} rad in {args.seconds:g} s)"
+        )
+        wrote([out / "worm_turn_grid.csv", out / "worm_turn_best.json"])
+        return
+    if args.episodes < 1:
+        raise UserError(f"--episodes must be >= 1, got {args.episodes}")
+    best = baseline.run_worm_goal(args.episodes, args.seed, out, args.env_kwargs)
+    median = best["median_time_to_goal"]
+    print(
+        f"{baseline.describe(best)}: reached {best['success_rate']:.0%} of "
+        f"{args.episodes} goals, median time " + ("-" if median is None else f"{median:.2f} s")
+    )
+    wrote([out / "worm_goal_episodes.csv", out / "worm_goal_best.json"])
 
 
 def add_optimize_parser(subparsers) -> None:

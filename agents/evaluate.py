@@ -1,7 +1,10 @@
 """Evaluate a trained policy: deterministic episodes, plots, GIF and a solver-accuracy check.
 
-Speeds are in body lengths per second: ``displacement / (steps * dt)``. Every number is printed
-next to the best open-loop travelling wave (``agents.baseline``) run for the same duration.
+Each task's progress is measured as ``agents.tasks`` says (forward: the displacement along
++x; turning: the rotation; a goal: the distance closed, and whether it was reached), its
+rate as ``progress / (steps * dt)`` (L/s, rad/s). Every number is printed next to the best
+open-loop gait of the env's family (``agents.baseline``) run for the same duration, or for
+a goal over the same episodes.
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from agents import baseline, runfiles
 from agents.config import ExperimentConfig, load_config, make_env
 from agents.errors import UserError, user_errors
-from crawl_env import body_of
+from agents.tasks import measure_of
+from crawl_env import body_of, task_of
 
 SNAPSHOT_EVERY = 100  # steps between body snapshots in the track plot
 GIF_FRAMES = 200  # one frame per control step for the first 200 steps (10 s at dt=0.05)
@@ -25,21 +29,26 @@ ACTION_WINDOW = 100  # the action plot shows the episode's last 100 control step
 
 
 def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: int) -> dict:
-    """One deterministic episode; returns actions ``(steps, n_act)``, displacement, speed.
+    """One deterministic episode; returns actions ``(steps, n_act)``, the task's progress
+    (``displacement``: along +x, the rotation or the distance closed) and its rate
+    (``speed``), and whether it ended at its goal (``success``).
 
-    An episode ends when the env truncates it: at its time limit, or at a step whose worm
-    solver failed (``info["solver_failed"]``, counted as ``solver_failures``).
+    An episode ends when the env terminates it (a goal reached) or truncates it: at its
+    time limit, or at a step whose worm solver failed (``info["solver_failed"]``, counted
+    as ``solver_failures``).
     ``obs_normalizer`` (frozen VecNormalize stats, or None) maps raw observations to the
     policy's input. ``snapshots`` are node positions ``(m, n_nodes, 2)`` every
-    ``SNAPSHOT_EVERY`` steps; ``frames`` are rgb arrays when ``env`` renders; ``wave`` is
-    the worm's wave in force ``(steps, 3)`` (A, omega, k) in wave mode, else None.
+    ``SNAPSHOT_EVERY`` steps and at the end; ``frames`` are rgb arrays when ``env``
+    renders; ``wave`` is the worm's wave in force ``(steps, 3)`` (A, omega, k) in wave
+    mode, else None.
     """
     obs, _ = env.reset(seed=seed)
     unwrapped = env.unwrapped
-    start_x = unwrapped.centroid[0]
+    measure = measure_of(env.spec.id)
+    start = measure.start(unwrapped)
     actions, track, snapshots, frames = [], [unwrapped.centroid], [unwrapped.positions], []
     waves = []  # wave mode: the wave in force after each step
-    done, failures = False, 0
+    done, failures, terminated = False, 0, False
     while not done:
         policy_obs = obs_normalizer.normalize_obs(obs) if obs_normalizer is not None else obs
         action, _ = model.predict(policy_obs, deterministic=True)
@@ -55,8 +64,12 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
             snapshots.append(unwrapped.positions)
         if env.render_mode == "rgb_array" and len(actions) <= GIF_FRAMES:
             frames.append(env.render())
+    if len(actions) % SNAPSHOT_EVERY:  # an episode ended early (a goal reached): its last body
+        snapshots.append(unwrapped.positions)
     return {
-        **episode_stats(unwrapped, start_x, len(actions)),
+        **episode_stats(unwrapped, measure, start, len(actions)),
+        "success": bool(terminated),
+        "goal": getattr(unwrapped, "goal", None),
         "actions": np.asarray(actions),
         "track": np.asarray(track),
         "snapshots": np.asarray(snapshots),
@@ -66,9 +79,10 @@ def run_episode(model, obs_normalizer: VecNormalize | None, env: gym.Env, seed: 
     }
 
 
-def episode_stats(unwrapped, start_x: float, steps: int) -> dict:
-    """Displacement along +x (body lengths) and mean speed (L/s) since ``start_x``."""
-    displacement = (unwrapped.centroid[0] - start_x) / unwrapped.params.length
+def episode_stats(unwrapped, measure, start: float, steps: int) -> dict:
+    """The task's progress since ``start`` (``measure.start`` at the reset; for forward
+    tasks the displacement along +x in body lengths) and its mean rate (per second)."""
+    displacement = measure.progress(unwrapped, start)
     return {
         "displacement": float(displacement),
         "speed": float(displacement / (steps * unwrapped.params.dt)),
@@ -77,13 +91,15 @@ def episode_stats(unwrapped, start_x: float, steps: int) -> dict:
 
 
 def replay(actions: np.ndarray, cfg: ExperimentConfig, seed: int, env_kwargs: dict) -> dict:
-    """Apply a recorded action sequence open loop in a fresh env built with ``env_kwargs``."""
+    """Apply a recorded action sequence open loop in a fresh env built with ``env_kwargs``
+    (every action, also past a goal the refined worm reaches sooner)."""
     env = make_env(cfg.env_id, env_kwargs)
     env.reset(seed=seed)
-    start_x = env.unwrapped.centroid[0]
+    measure = measure_of(cfg.env_id)
+    start = measure.start(env.unwrapped)
     for action in actions:
         env.step(action)
-    return episode_stats(env.unwrapped, start_x, len(actions))
+    return episode_stats(env.unwrapped, measure, start, len(actions))
 
 
 def refined_kwargs(cfg: ExperimentConfig) -> dict:
@@ -100,20 +116,41 @@ def evaluate_policy(
     model, obs_normalizer, cfg: ExperimentConfig, episodes: int, seed: int, render: bool = False
 ) -> dict:
     """Run ``episodes`` deterministic episodes (seeds ``seed, seed+1, ...``); returns the
-    summary, the episodes and the unwrapped env they ran in."""
+    summary, the episodes and the unwrapped env they ran in.
+
+    ``mean_displacement`` and ``mean_speed`` are the task's progress and rate
+    (``agents.tasks``). Turning adds ``max_centroid_drift``, the farthest the centroid got
+    from its start (L; round-off under isotropic friction), and ``anisotropy``
+    (``mu_n / mu_t``); a goal adds ``success_rate``
+    and ``median_time_to_goal`` (s, None if no episode reached it), and its
+    ``episode_seconds`` is the time limit, not the first episode's length."""
     env = make_env(cfg.env_id, cfg.env_kwargs, render_mode="rgb_array" if render else None)
     results = [run_episode(model, obs_normalizer, env, seed + i) for i in range(episodes)]
     displacement = np.array([r["displacement"] for r in results])
     speed = np.array([r["speed"] for r in results])
+    dt = env.unwrapped.params.dt
     summary = {
         "mean_displacement": float(displacement.mean()),
         "std_displacement": float(displacement.std()),
         "mean_speed": float(speed.mean()),
         "std_speed": float(speed.std()),
         "episode_steps": results[0]["steps"],
-        "episode_seconds": results[0]["steps"] * env.unwrapped.params.dt,
+        "episode_seconds": results[0]["steps"] * dt,
         "solver_failures": sum(r["solver_failures"] for r in results),
     }
+    task = task_of(cfg.env_id)
+    if task == "turn":
+        length = env.unwrapped.params.length
+        drifts = [np.linalg.norm(r["track"] - r["track"][0], axis=1).max() / length
+                  for r in results]  # fmt: skip
+        summary["max_centroid_drift"] = float(max(drifts))
+        summary["anisotropy"] = env.unwrapped.params.anisotropy  # K = mu_n / mu_t
+    if task == "goal":
+        times = [r["steps"] * dt for r in results if r["success"]]
+        summary["episode_steps"] = env.spec.max_episode_steps
+        summary["episode_seconds"] = env.spec.max_episode_steps * dt
+        summary["success_rate"] = len(times) / len(results)
+        summary["median_time_to_goal"] = float(np.median(times)) if times else None
     return {"summary": summary, "episodes": results, "env": env.unwrapped}
 
 
@@ -145,8 +182,9 @@ def load_run(path: Path) -> tuple[PPO, VecNormalize | None, ExperimentConfig, Pa
 
 
 def plot_track(episode: dict, path: Path, title: str) -> None:
-    """PNG: the whole centroid track with body snapshots (head dots), and, at true aspect
-    ratio, the final body over the last two body lengths of the track."""
+    """PNG: the whole centroid track with body snapshots (head dots) and the goal, if any
+    (a star), and, at true aspect ratio, the final body over the last two body lengths of
+    the track."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -160,6 +198,8 @@ def plot_track(episode: dict, path: Path, title: str) -> None:
             shade = 0.3 + 0.7 * i / max(1, len(snapshots) - 1)
             ax.plot(x[:, 0], x[:, 1], "-", color=(0.2, 0.4, 0.7, shade), lw=2)
             ax.plot(x[0, 0], x[0, 1], "o", color=(0.8, 0.2, 0.2, shade), ms=4)
+        if episode.get("goal") is not None:
+            ax.plot(*episode["goal"], "*", color="tab:orange", ms=12, label="goal")
         ax.set_xlabel("x (L)")
         ax.set_ylabel("y (L)")
     whole.set_title(f"{title} (head dots red, y exaggerated)")
@@ -255,15 +295,18 @@ def write_gif(frames: list[np.ndarray], path: Path, fps: int) -> None:
 def main(args) -> dict:
     """The ``crawl eval`` command; ``args`` from ``agents.cli``."""
     model, obs_normalizer, cfg, run_dir = load_run(Path(args.run))
-    result = evaluate_policy(
-        model, obs_normalizer, cfg, args.episodes, cfg.seed + 10_000, render=args.video
-    )
+    seed = cfg.seed + 10_000
+    result = evaluate_policy(model, obs_normalizer, cfg, args.episodes, seed, render=args.video)
     summary = {"env_id": cfg.env_id, "episodes": args.episodes, **result["summary"]}
+    seeds = [seed + i for i in range(args.episodes)]
     summary.update(
-        baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"])
+        baseline.best_gait_over(
+            run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"], seeds
+        )
     )
     summary["speed_ratio"] = summary["mean_speed"] / summary["best_gait_speed"]
-    if body_of(cfg.env_id) == "worm" and not getattr(args, "no_optimum", False):
+    forward_worm = body_of(cfg.env_id) == "worm" and task_of(cfg.env_id) == "forward"
+    if forward_worm and not getattr(args, "no_optimum", False):
         from agents.optimize import optimum_over
 
         summary.update(
@@ -273,9 +316,9 @@ def main(args) -> dict:
     first = result["episodes"][0]
     if args.verify:
         summary.update(verify(first, cfg, summary))
-    unit = baseline.units(cfg.env_id)[0]
+    measure = measure_of(cfg.env_id)
     written = [run_dir / "eval_track.png", run_dir / "eval_actions.png"]
-    plot_track(first, written[0], f"{cfg.env_id}: {first['speed']:.3f} {unit}")
+    plot_track(first, written[0], f"{cfg.env_id}: {first['speed']:.3f} {measure.rate_unit}")
     unwrapped = result["env"]
     plot_actions(first, written[1], unwrapped, summary["best_gait"], body_of(cfg.env_id))
     if args.video:
@@ -293,14 +336,17 @@ def main(args) -> dict:
 
 def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
     """Replay the first episode's actions with 4x the substeps (and Newton tolerance / 100):
-    the relative change of its displacement, and of the best gait's speed."""
+    the relative change of its progress (displacement, rotation, distance closed), and of
+    the best gait's speed (for a goal: in the first episode)."""
     fine_kwargs = refined_kwargs(cfg)
-    fine = replay(first["actions"], cfg, cfg.seed + 10_000, fine_kwargs)
+    seed = cfg.seed + 10_000
+    fine = replay(first["actions"], cfg, seed, fine_kwargs)
     change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
-    fine_best = baseline.speed_for(
-        cfg.env_id, summary["best_gait"], summary["episode_seconds"], fine_kwargs
-    )
+    gait, seconds = summary["best_gait"], summary["episode_seconds"]
+    fine_best = baseline.speed_for(cfg.env_id, gait, seconds, fine_kwargs, seeds=[seed])
     best = summary["best_gait_speed"]
+    if task_of(cfg.env_id) == "goal":
+        best = baseline.speed_for(cfg.env_id, gait, seconds, cfg.env_kwargs, seeds=[seed])
     return {
         "verify_relative_change": change,
         "verify_best_gait_relative_change": abs(fine_best - best) / best,
@@ -310,16 +356,27 @@ def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
 def print_summary(summary: dict) -> None:
     """Human-readable lines: policy vs the best open-loop gait over the same duration."""
     env_id = summary["env_id"]
+    measure = measure_of(env_id)
     speed_unit, time_unit = baseline.units(env_id)
     seconds = f"{summary['episode_seconds']:g} {time_unit}"
-    print(f"{env_id}  {summary['episodes']} episodes x {seconds}")
+    goal = "success_rate" in summary
+    print(f"{env_id}  {summary['episodes']} episodes x {'at most ' if goal else ''}{seconds}")
     print(
-        f"  policy      displacement {summary['mean_displacement']:.3f} "
-        f"+- {summary['std_displacement']:.3f} L   speed {summary['mean_speed']:.4f} "
-        f"+- {summary['std_speed']:.4f} {speed_unit}"
+        f"  policy      {measure.quantity} {summary['mean_displacement']:.3f} "
+        f"+- {summary['std_displacement']:.3f} {measure.unit}   {measure.rate} "
+        f"{summary['mean_speed']:.4f} +- {summary['std_speed']:.4f} {speed_unit}"
     )
+    if goal:
+        print(f"  reached     {reached(summary, '')} (the policy)")
+        print(f"              {reached(summary, 'best_gait_')} (the best gait)")
     print(f"  {baseline.describe_best(summary, env_id)}")
     print(f"  ratio       {summary['speed_ratio']:.3f}")
+    if "max_centroid_drift" in summary:
+        isotropic = summary["anisotropy"] == 1.0
+        print(
+            f"  centroid    at most {summary['max_centroid_drift']:.3g} L from its start"
+            + (" (isotropic friction: it cannot move, this is round-off)" if isotropic else "")
+        )
     if "optimum_ratio" in summary:
         print(
             f"  optimum     {summary['optimum_speed']:.4f} {speed_unit} over {seconds} (the "
@@ -331,7 +388,14 @@ def print_summary(summary: dict) -> None:
         change = summary["verify_relative_change"]
         verdict = "ok" if change < 0.05 else "TOO LARGE (target < 5%)"
         print(
-            f"  verify      4x substeps (newton_tol/100): displacement changes by "
+            f"  verify      4x substeps (newton_tol/100): {measure.quantity} changes by "
             f"{100 * change:.3f}% ({verdict}); the best gait's speed by "
             f"{100 * summary['verify_best_gait_relative_change']:.3f}%"
         )
+
+
+def reached(summary: dict, prefix: str) -> str:
+    """``87% of the goals, median time 12.35 s`` from a goal summary's ``prefix`` keys."""
+    median = summary[f"{prefix}median_time_to_goal"]
+    time = "no goal reached" if median is None else f"median time {median:.2f} s"
+    return f"{summary[f'{prefix}success_rate']:.0%} of the goals, {time}"

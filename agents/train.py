@@ -51,8 +51,9 @@ from agents.config import (
     save_config,
 )
 from agents.errors import UserError, user_errors
-from agents.evaluate import evaluate_policy
+from agents.evaluate import evaluate_policy, reached
 from agents.progress import ProgressCallback
+from agents.tasks import measure_of
 from agents.threads import resolve_threads, thread_policy
 from agents.vec_env import SB3VecEnv
 
@@ -64,6 +65,7 @@ EVAL_FIELDS = (
     "mean_speed",
     "std_speed",
 )
+TASK_FIELDS = ("max_centroid_drift", "success_rate", "median_time_to_goal")  # agents.evaluate
 
 
 def make_vec_env(cfg: ExperimentConfig) -> VecEnv:
@@ -124,7 +126,8 @@ class RunCallback(BaseCallback):
         return self.wall_clock_offset + time.monotonic() - self.started
 
     def last_eval_text(self) -> str:
-        return "-" if self.last_eval_speed is None else f"{self.last_eval_speed:.3f} L/s"
+        unit = baseline.units(self.cfg.env_id)[0]
+        return "-" if self.last_eval_speed is None else f"{self.last_eval_speed:.3f} {unit}"
 
     def _on_step(self) -> bool:
         self.solver_failures += count_solver_failures(self.locals.get("infos", ()))
@@ -311,9 +314,11 @@ def train(
         written = runfiles.publish(run_dir, checkpoint)
         final = record_evaluation(model, cfg, run_dir, run.wall_clock())
     seconds = final["episode_seconds"]
-    best = baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, seconds)
+    seeds = [cfg.seed + 10_000 + i for i in range(cfg.eval_episodes)]  # record_evaluation's
+    best = baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, seconds, seeds)
     metrics = {
         **{name: final[name] for name in EVAL_FIELDS[2:]},
+        **{name: final[name] for name in TASK_FIELDS if name in final},
         "episode_seconds": seconds,
         **best,
         "speed_ratio": final["mean_speed"] / best["best_gait_speed"],
@@ -369,7 +374,8 @@ def main(args) -> dict:
 
 
 def print_summary(metrics: dict) -> None:
-    """The run in four lines: budget, policy, the best open-loop gait, their ratio."""
+    """The run in four lines: budget, policy, the best open-loop gait, their ratio (and
+    for a goal, the goals each reached)."""
     env_id = metrics["env_id"]
     speed_unit, time_unit = baseline.units(env_id)
     print(
@@ -377,8 +383,12 @@ def print_summary(metrics: dict) -> None:
         f"(threads {metrics['threads']}), solver failures {metrics['solver_failures']}"
     )
     print(
-        f"  policy      speed {metrics['mean_speed']:.4f} +- {metrics['std_speed']:.4f} "
-        f"{speed_unit} over {metrics['episode_seconds']:g} {time_unit} (deterministic)"
+        f"  policy      {measure_of(env_id).rate} {metrics['mean_speed']:.4f} +- "
+        f"{metrics['std_speed']:.4f} {speed_unit} over {metrics['episode_seconds']:g} "
+        f"{time_unit} (deterministic)"
     )
+    if "success_rate" in metrics:
+        print(f"  reached     {reached(metrics, '')} (the policy)")
+        print(f"              {reached(metrics, 'best_gait_')} (the best gait)")
     print(f"  {baseline.describe_best(metrics, env_id)}")
     print(f"  ratio       {metrics['speed_ratio']:.3f}")

@@ -1,6 +1,6 @@
 """The agents' targets: train each shipped config, evaluate it, verify it, print a table.
 
-    python benchmarks/agent_targets.py [--seeds 0 1 2] [--configs worm_ppo ... sheet_finite_ppo]
+    python benchmarks/agent_targets.py [--seeds 0 1 2] [--configs worm_ppo ... worm_goal_ppo]
                                 [--out runs/bench_agents]
 
 For every config and seed this runs ``crawl train CONFIG --seed S`` and then
@@ -16,7 +16,11 @@ more for ``sheet_finite_ppo`` (one thread).
 
 Targets: moments mode at least 1.2x the best travelling wave; wave mode at least 0.95x of
 it; the sheet with friction control at least the tuned inchworm (1.0x); the finite-strain
-sheet without lifting at least the best two-band cycle (1.0x).
+sheet without lifting at least the best two-band cycle (1.0x); turning (WormTurn-v0, under
+the paper's and under isotropic friction) at least the best open-loop turner (1.0x; the
+rates are in rad/s). The goal task (WormGoal-v0) has no target: its own table gives the
+success rate and the median time to goal over 100 seeded episodes, the policy's next to the
+aimed open-loop wave's.
 """
 
 from __future__ import annotations
@@ -30,7 +34,9 @@ from pathlib import Path
 from agents.cli import build_parser
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
-TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0}
+TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0,
+           "worm_turn_ppo": 1.0, "worm_turn_isotropic_ppo": 1.0}  # fmt: skip
+GOAL_CONFIGS = {"worm_goal_ppo": 100}  # evaluation episodes
 VERIFY_LIMIT = 0.05
 
 
@@ -55,7 +61,12 @@ def bench(name: str, seed: int, out: Path) -> dict:
         ["train", str(CONFIGS / f"{name}.yaml"), "--seed", str(seed), "--out", str(out / name),
          "--no-progress"]
     )  # fmt: skip
-    summary = run(["eval", metrics["run_dir"], "--verify", "--episodes", "3"])
+    episodes = GOAL_CONFIGS.get(name, 3)
+    summary = run(["eval", metrics["run_dir"], "--verify", "--episodes", str(episodes)])
+    if name in GOAL_CONFIGS:
+        return {"config": name, "seed": seed, "timesteps": metrics["timesteps"],
+                "wall_clock": metrics["wall_clock_seconds"], "episodes": episodes,
+                **summary}  # fmt: skip
     return {
         "config": name,
         "seed": seed,
@@ -84,20 +95,44 @@ def row(r: dict) -> str:
     )
 
 
+def goal_row(r: dict) -> str:
+    def median(prefix: str) -> str:
+        value = r[f"{prefix}median_time_to_goal"]
+        return "-" if value is None else f"{value:.2f} s"
+
+    return (
+        f"| `{r['config']}.yaml` | {r['seed']} | {r['timesteps'] // 1000}k"
+        f" | {r['wall_clock']:.0f} s | {r['episodes']} | {r['success_rate']:.0%}"
+        f" | {median('')} | {r['best_gait_success_rate']:.0%} | {median('best_gait_')}"
+        f" | {100 * r['verify_relative_change']:.1f}% |"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--configs", nargs="+", default=list(TARGETS), choices=list(TARGETS))
+    names = [*TARGETS, *GOAL_CONFIGS]
+    parser.add_argument("--configs", nargs="+", default=names, choices=names)
     parser.add_argument("--out", type=Path, default=Path("runs/bench_agents"))
     args = parser.parse_args()
-    print(
-        "| config | seed | timesteps | train wall-clock | speed | best open-loop | ratio"
-        " | target | verify | target first reached | met |"
-    )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
-    for name in args.configs:
+    if any(name in TARGETS for name in args.configs):
+        print(
+            "| config | seed | timesteps | train wall-clock | speed | best open-loop | ratio"
+            " | target | verify | target first reached | met |"
+        )
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
+    for name in (name for name in args.configs if name in TARGETS):
         for seed in args.seeds:
             print(row(bench(name, seed, args.out)), flush=True)
+    if any(name in GOAL_CONFIGS for name in args.configs):
+        print(
+            "\n| config | seed | timesteps | train wall-clock | episodes | reached | median time"
+            " | open-loop reached | open-loop median time | verify |"
+        )
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name in (name for name in args.configs if name in GOAL_CONFIGS):
+        for seed in args.seeds:
+            print(goal_row(bench(name, seed, args.out)), flush=True)
 
 
 if __name__ == "__main__":

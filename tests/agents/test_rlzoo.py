@@ -18,6 +18,8 @@ MIRRORS = {
     "crawl_env/Worm-v0": "worm_ppo.yaml",
     "crawl_env/WormWave-v1": "worm_wave_ppo.yaml",
     "crawl_env/Sheet-v0": "sheet_ppo.yaml",
+    "crawl_env/WormTurn-v0": "worm_turn_ppo.yaml",
+    "crawl_env/WormGoal-v0": "worm_goal_ppo.yaml",
 }
 
 

@@ -1,0 +1,27 @@
+# PPO on WormTurn-v0 at its defaults (the paper's friction, K = mu_n/mu_t = 10): the worm
+# may turn by any means, crawling round in a circle included. The bar is the best open-loop
+# turner of crawl baseline worm-turn (a circling wave here: the best travelling wave plus a
+# constant bias moment). configs/worm_turn_isotropic_ppo.yaml: the same under isotropic
+# friction, where only shape cycles turn it.
+env_id: crawl_env/WormTurn-v0
+env_kwargs: {}
+n_envs: 8
+vectorization: native
+normalize_obs: true
+normalize_reward: true
+total_timesteps: 600000
+eval_freq: 50000
+checkpoint_freq: 50000
+eval_episodes: 2
+seed: 0
+ppo:
+  learning_rate: 3e-4
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  log_std_init: -0.5
+  net_arch: [128, 128]
