@@ -10,6 +10,7 @@
     crawl optimize worm-periodic                 # the optimal periodic gait (the yardstick)
     crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl paper optimum                          # the optimal gait against K and max_moment
+    crawl paper turning                          # shape cycles turn the worm, centroid fixed
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
@@ -34,6 +35,7 @@ PAPER_EXAMPLES = {
     "example2": "agents.paper.example2",  # the worm sweep figure (Example 2)
     "theory": "agents.paper.theory",  # finite-strain sheet: net displacement per cycle
     "optimum": "agents.paper.optimum",  # the worm's optimal gait against K and max_moment
+    "turning": "agents.paper.turning",  # the worm turning with its centroid fixed (tables)
 }
 
 

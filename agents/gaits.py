@@ -181,6 +181,26 @@ def turn_cycle_action(
     return np.asarray(amplitude, dtype=np.float32)[..., None] * bent[phase]
 
 
+def rollout_turn_cycle(
+    amplitude: float,
+    steps_per_phase: int,
+    cycles: int,
+    reverse: bool = False,
+    env_kwargs: dict | None = None,
+) -> np.ndarray:
+    """The rotation (rad, counter-clockwise) of each of ``cycles`` two-mode shape cycles run
+    in ``crawl_env/WormTurn-v0`` from the exact straight start (``reset_noise_scale=0``)."""
+    kwargs = {**(env_kwargs or {}), "reset_noise_scale": 0.0}
+    env = gym.make("crawl_env/WormTurn-v0", max_episode_steps=None, **kwargs).unwrapped
+    env.reset(seed=0)
+    steps = 4 * steps_per_phase
+    rotations = np.zeros(cycles)
+    for step in range(cycles * steps):
+        action = turn_cycle_action(step, env.params, amplitude, steps_per_phase, reverse)
+        rotations[step // steps] += env.step(action)[4]["reward_rotation"]
+    return rotations
+
+
 def biased_wave_action(
     step: int, params, max_moment: float, amplitude: float, omega: float, k: float, bias
 ) -> np.ndarray:

@@ -65,7 +65,7 @@ crawl_env/WormTurn-v0:
 
 crawl_env/WormGoal-v0:
   n_envs: 8
-  n_timesteps: !!float 6e5
+  n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
   normalize: "dict(norm_obs=True, norm_reward=True)"
   n_steps: 256

@@ -1,4 +1,5 @@
-# PPO on WormGoal-v0 at its defaults: a goal 1-3 body lengths away in any direction, reached
+# PPO on WormGoal-v0 at its defaults (2M steps: at 600k it reaches 90% of the goals, slower than
+# the open-loop baseline): a goal 1-3 body lengths away in any direction, reached
 # within 0.25 L (bonus 1), at most 50 s. Compared with the best travelling wave plus a
 # constant bias moment aimed at each goal (crawl baseline worm-goal): success rate over
 # 100 seeded episodes and median time to goal (crawl eval RUN --episodes 100).
@@ -8,7 +9,7 @@ n_envs: 8
 vectorization: native
 normalize_obs: true
 normalize_reward: true
-total_timesteps: 600000
+total_timesteps: 2000000
 eval_freq: 50000
 checkpoint_freq: 50000
 eval_episodes: 10

@@ -98,8 +98,12 @@ def test_eval_of_a_turning_policy_reports_its_rotation_rate_and_the_centroid_dri
 
 
 def test_eval_of_a_goal_policy_reports_goals_reached_next_to_the_aimed_wave(tmp_path, capsys):
-    near = {"goal_distance_min": 0.8, "goal_distance_max": 1.2, "goal_bearing_min": -0.3,
-            "goal_bearing_max": 0.3}  # fmt: skip  (goals ahead: the straight wave reaches them)
+    near = {
+        "goal_distance_min": 0.8,
+        "goal_distance_max": 1.2,
+        "goal_bearing_min": -0.3,
+        "goal_bearing_max": 0.3,
+    }  # fmt: skip  (goals ahead: the straight wave reaches them)
     run_dir = steering_run(tmp_path, "crawl_env/WormGoal-v0", GOAL_GAIT, **near)
     capsys.readouterr()
     main(["eval", str(run_dir), "--episodes", "2", "--json"])
@@ -110,3 +114,12 @@ def test_eval_of_a_goal_policy_reports_goals_reached_next_to_the_aimed_wave(tmp_
     assert summary["episode_seconds"] == 50.0 and summary["best_gait_success_rate"] == 1.0
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert {"success_rate", "best_gait_success_rate"} <= metrics.keys()
+
+
+def test_crawl_paper_turning_prints_the_cube_law_and_the_exact_reversal(capsys):
+    main(["paper", "turning", "--cycles", "2"])
+    out = capsys.readouterr().out
+    exponent = float(out.split(" a^")[1].split()[0])
+    assert 2.9 < exponent < 3.1
+    sums = [float(line.split("|")[4]) for line in out.splitlines() if line.startswith("| 0.")]
+    assert len(sums) == 5 and max(abs(s) for s in sums) < 1e-14

@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.gaits import biased_wave_action, turn_cycle_action
+from agents.gaits import biased_wave_action, rollout_turn_cycle, turn_cycle_action
 from crawl_env.physics.friction import resolve_friction
 from crawl_env.physics.worm import WormParams
 from crawl_env.tasks.frame import measure_axis
@@ -45,16 +45,7 @@ def turn_env(**kwargs):
 
 def cycle_rotations(amplitude: float, cycles: int, reverse: bool = False, **kwargs) -> np.ndarray:
     """Rotation of each cycle (rad) of the two-mode shape cycle from the straight start."""
-    env = turn_env(reset_noise_scale=0.0, **kwargs)
-    env.reset(seed=0)
-    per_cycle = []
-    for cycle in range(cycles):
-        total = 0.0
-        for step in range(4 * CYCLE_STEPS * cycle, 4 * CYCLE_STEPS * (cycle + 1)):
-            action = turn_cycle_action(step, env.params, amplitude, CYCLE_STEPS, reverse)
-            total += env.step(action)[1]
-        per_cycle.append(total)
-    return np.array(per_cycle)
+    return rollout_turn_cycle(amplitude, CYCLE_STEPS, cycles, reverse, kwargs)
 
 
 @pytest.mark.parametrize("n_segments", [7, 20])
