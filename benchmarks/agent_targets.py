@@ -115,24 +115,23 @@ def main() -> None:
     parser.add_argument("--configs", nargs="+", default=names, choices=names)
     parser.add_argument("--out", type=Path, default=Path("runs/bench_agents"))
     args = parser.parse_args()
-    if any(name in TARGETS for name in args.configs):
-        print(
-            "| config | seed | timesteps | train wall-clock | speed | best open-loop | ratio"
-            " | target | verify | target first reached | met |"
-        )
-        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
-    for name in (name for name in args.configs if name in TARGETS):
-        for seed in args.seeds:
-            print(row(bench(name, seed, args.out)), flush=True)
-    if any(name in GOAL_CONFIGS for name in args.configs):
-        print(
-            "\n| config | seed | timesteps | train wall-clock | episodes | reached | median time"
-            " | open-loop reached | open-loop median time | verify |"
-        )
-        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for name in (name for name in args.configs if name in GOAL_CONFIGS):
-        for seed in args.seeds:
-            print(goal_row(bench(name, seed, args.out)), flush=True)
+    tables = (
+        (TARGETS, row, "| config | seed | timesteps | train wall-clock | speed | best open-loop"
+         " | ratio | target | verify | target first reached | met |",
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|"),
+        (GOAL_CONFIGS, goal_row, "| config | seed | timesteps | train wall-clock | episodes"
+         " | reached | median time | open-loop reached | open-loop median time | verify |",
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"),
+    )  # fmt: skip
+    gap = ""  # a blank line between the tables
+    for configs, make_row, header, rule in tables:
+        names = [name for name in args.configs if name in configs]
+        if names:
+            print(f"{gap}{header}\n{rule}")
+            gap = "\n"
+        for name in names:
+            for seed in args.seeds:
+                print(make_row(bench(name, seed, args.out)), flush=True)
 
 
 if __name__ == "__main__":

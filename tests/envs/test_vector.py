@@ -28,31 +28,48 @@ def test_make_vec_returns_the_native_vector_env(env_id):
     assert env.max_episode_steps == gym.spec(env_id).max_episode_steps
 
 
-@pytest.mark.parametrize("env_id", VECTOR_IDS)
-def test_native_vector_env_matches_sync_vector_env_across_autoresets(env_id):
-    native = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point", **KWARGS)
+def native_and_sync(env_id: str, kwargs: dict, seed: int):
+    """The native vector env and ``SyncVectorEnv`` (``SAME_STEP``) of 3 envs, reset."""
+    native = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point", **kwargs)
     sync = gym.vector.SyncVectorEnv(
-        [lambda: gym.make(env_id, **KWARGS)] * 3, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP
+        [lambda: gym.make(env_id, **kwargs)] * 3, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP
     )
-    obs_n, _ = native.reset(seed=11)
-    obs_s, _ = sync.reset(seed=11)
+    obs_n, _ = native.reset(seed=seed)
+    obs_s, _ = sync.reset(seed=seed)
     assert np.array_equal(obs_n, obs_s)
-    for a in actions_for(native.action_space, 16):
+    return native, sync
+
+
+def assert_steps_match(env_id: str, native, sync, actions) -> tuple[int, int]:
+    """Step both through ``actions: (steps, 3, n_act)``, asserting the same observations,
+    rewards, episode ends, and final observations and infos; ``(terminations,
+    truncations)`` counted over the envs."""
+    ends = np.zeros(2, dtype=int)
+    for a in actions:
         obs_n, rew_n, term_n, trunc_n, info_n = native.step(a)
         obs_s, rew_s, term_s, trunc_s, info_s = sync.step(a)
         assert np.allclose(obs_n, obs_s, rtol=0, atol=1e-12)
         assert np.allclose(rew_n, rew_s, rtol=0, atol=1e-15)
         assert np.array_equal(term_n, term_s) and np.array_equal(trunc_n, trunc_s)
         assert np.allclose(info_n["centroid"], info_s["centroid"], rtol=0, atol=1e-15)
-        if trunc_n.any():
-            done = np.flatnonzero(trunc_n)
+        done = np.flatnonzero(term_n | trunc_n)
+        if done.size:
             assert np.array_equal(info_n["_final_obs"], info_s["_final_obs"])
-            for i in done:
-                assert np.allclose(info_n["final_obs"][i], info_s["final_obs"][i], atol=1e-12)
-                for key in ("centroid", *REWARD_TERMS[crawl_env.task_of(env_id)]):
-                    assert np.allclose(
-                        info_n["final_info"][key][i], info_s["final_info"][key][i], atol=1e-15
-                    ), key
+        for i in done:
+            assert np.allclose(info_n["final_obs"][i], info_s["final_obs"][i], atol=1e-12)
+            for key in ("centroid", *REWARD_TERMS[crawl_env.task_of(env_id)]):
+                assert np.allclose(
+                    info_n["final_info"][key][i], info_s["final_info"][key][i], atol=1e-15
+                ), key
+        ends += [term_n.sum(), trunc_n.sum()]
+    return tuple(ends)
+
+
+@pytest.mark.parametrize("env_id", VECTOR_IDS)
+def test_native_vector_env_matches_sync_vector_env_across_autoresets(env_id):
+    native, sync = native_and_sync(env_id, KWARGS, seed=11)
+    ends = assert_steps_match(env_id, native, sync, actions_for(native.action_space, 16))
+    assert ends == (0, 6)  # every env at steps 7 and 14
 
 
 def test_centroids_are_still_under_isotropic_friction_in_a_batch():

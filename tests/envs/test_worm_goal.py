@@ -10,6 +10,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from agents.gaits import biased_wave_action
 from agents.vec_env import SB3VecEnv
 from crawl_env.physics.worm import WormParams
+from tests.envs.test_vector import assert_steps_match, native_and_sync
 from tests.envs.test_worm_turn import angle_of, axis_of
 
 NEAR = {
@@ -99,25 +100,10 @@ def test_under_isotropic_friction_no_goal_is_reached_and_the_return_is_zero():
 
 def test_the_native_vector_env_matches_sync_vector_env_across_goals_reached():
     kwargs = {**NEAR, "max_episode_steps": 120}
-    native = gym.make_vec("crawl_env/WormGoal-v0", num_envs=3,
-                          vectorization_mode="vector_entry_point", **kwargs)  # fmt: skip
-    sync = gym.vector.SyncVectorEnv(
-        [lambda: goal_env(**kwargs)] * 3, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP
-    )
-    obs_n, _ = native.reset(seed=5)
-    obs_s, _ = sync.reset(seed=5)
-    assert np.array_equal(obs_n, obs_s)
-    reached = 0
-    for step in range(300):
-        actions = np.stack([wave(step, bias) for bias in (0.0, 0.05, -0.05)])
-        obs_n, rew_n, term_n, trunc_n, info_n = native.step(actions)
-        obs_s, rew_s, term_s, trunc_s, info_s = sync.step(actions)
-        assert np.allclose(obs_n, obs_s, rtol=0, atol=1e-12)
-        assert np.allclose(rew_n, rew_s, rtol=0, atol=1e-15)
-        assert np.array_equal(term_n, term_s) and np.array_equal(trunc_n, trunc_s)
-        assert np.allclose(info_n["goal"], info_s["goal"], rtol=0, atol=1e-15)
-        reached += term_n.sum()
-    assert reached >= 6  # every slot reached at least two goals, each a new one
+    native, sync = native_and_sync("crawl_env/WormGoal-v0", kwargs, seed=5)
+    actions = [np.stack([wave(step, bias) for bias in (0.0, 0.05, -0.05)]) for step in range(300)]
+    reached, _ = assert_steps_match("crawl_env/WormGoal-v0", native, sync, actions)
+    assert reached >= 6  # goals reached, each followed by a new one
 
 
 def test_the_sb3_adapter_reports_a_reached_goal_as_a_terminal_step():
