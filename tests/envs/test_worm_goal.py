@@ -144,3 +144,15 @@ def test_goal_keywords_out_of_range_or_order_are_value_errors_naming_them(kwargs
     with pytest.raises(ValueError) as error:
         goal_env(**kwargs)
     assert str(error.value).startswith(message)
+
+
+def test_the_render_draws_a_goal_in_view_and_the_caption_gives_its_distance():
+    from crawl_env.envs.worm_goal import GOAL_COLOUR
+
+    env = goal_env(render_mode="rgb_array", **NEAR)
+    env.reset(seed=0)
+    env.step(wave(0))
+    image = env.render()
+    assert (image.reshape(-1, 3) == GOAL_COLOUR).all(axis=1).sum() > 50
+    distance = env.unwrapped.task.distance[0]
+    assert env.unwrapped._caption(" s") == f"t = 0.05 s   goal {distance:.2f} L away"

@@ -150,3 +150,26 @@ def test_a_body_folded_onto_itself_has_a_zero_axis_and_turns_by_zero_not_nan():
     assert np.array_equal(axis, [[0.0, 0.0]]) and rotation[0] == 0.0 and angle[0] == 0.0
     measure_axis(straight, axis, angle, rotation, True)
     assert rotation[0] == 0.0 and np.isfinite(angle).all()
+
+
+def test_the_render_caption_gives_the_rotation_since_the_reset():
+    env = gym.make("crawl_env/WormTurn-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    for step in range(20):
+        *_, info = env.step(turn_cycle_action(step, env.unwrapped.params, 1.0, 5))
+    assert env.render().shape == (320, 480, 3)
+    assert env.unwrapped._caption(" s") == f"t = 1.00 s   turned {info['rotation']:+.3f} rad"
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs, size",
+    [
+        ("crawl_env/WormTurn-v0", {}, 41),  # 2n + 1
+        ("crawl_env/WormTurn-v0", {"action_mode": "wave"}, 46),  # + 5
+        ("crawl_env/WormTurn-v0", {"friction_control": True}, 62),  # + n + 1
+        ("crawl_env/WormGoal-v0", {}, 43),  # 2n + 3
+        ("crawl_env/WormGoal-v0", {"action_mode": "wave", "n_segments": 8}, 24),
+    ],
+)
+def test_the_observation_has_the_documented_size(env_id, kwargs, size):
+    assert gym.make(env_id, **kwargs).observation_space.shape == (size,)
