@@ -123,3 +123,19 @@ def test_crawl_paper_turning_prints_the_cube_law_and_the_exact_reversal(capsys):
     assert 2.9 < exponent < 3.1
     sums = [float(line.split("|")[4]) for line in out.splitlines() if line.startswith("| 0.")]
     assert len(sums) == 5 and max(abs(s) for s in sums) < 1e-14
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["worm-goal", "--episodes", "0"], "--episodes must be >= 1, got 0"),
+        (["worm-goal", "--env-kwargs", '{"goal_radius": 5}'],
+         "--env-kwargs: goal_radius must be < goal_distance_min"),
+        (["worm-turn", "--env-kwargs", '{"n_segmnts": 5}'],
+         "--env-kwargs: WormTurnEnv got an unexpected keyword argument 'n_segmnts'"),
+    ],
+)  # fmt: skip
+def test_baseline_mistakes_are_one_line(argv, message, capsys):
+    from tests.agents.test_cli import one_line_error
+
+    assert one_line_error(["baseline", *argv], capsys).startswith(f"crawl baseline: {message}")
