@@ -40,7 +40,21 @@ its own iteration, independently of the others (bit for bit the same as alone).
 
 Why the centroid is exact: under isotropic friction ``D = mu I`` and the columns of the
 Newton matrix sum to ``m_i mu I`` (those of ``dG/dx`` sum to zero), so every Newton update
-keeps ``sum_i m_i x_i`` fixed to round-off, converged or not.
+keeps ``sum_i m_i x_i`` fixed to round-off, converged or not: each stage ends with
+``sum_i m_i (X_i - b_i) = 0``, and both stages' bases ``b`` have the weighted sum of the
+step's start. With the multipliers held, the friction-weighted centroid ``sum_i m_i x_i /
+sum_i m_i`` is therefore fixed to round-off, whatever the moments.
+
+Lifting changes the multipliers from one control interval to the next, from ``m`` to
+``m'``. The interval under ``m'`` keeps ``sum_i m'_i x_i`` at its value at the interval's
+start, so exactly (to round-off)::
+
+    sum_i m'_i x_new_i - sum_i m_i x_old_i = sum_i (m'_i - m_i) x_old_i
+
+the discrete form of ``d/dt sum_i m_i x_i = sum_i (dm_i/dt) x_i``: the friction-weighted
+centroid moves only through the friction's change in time, evaluated at the positions
+where it happens. The new one is the new weights' centroid of the old positions,
+``sum_i m'_i x_old_i / sum_i m'_i``.
 """
 
 from __future__ import annotations

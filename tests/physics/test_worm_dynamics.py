@@ -10,7 +10,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from crawl_env.physics.wave import held_wave
-from crawl_env.physics.worm import FAILED, ITERATIONS, WormParams, step, straight_positions
+from crawl_env.physics.worm import (
+    FAILED,
+    HALVINGS,
+    ITERATIONS,
+    WormParams,
+    step,
+    straight_positions,
+)
 from crawl_env.physics.worm_forces import friction_force
 from tests.conftest import BEST_GRID_WAVE, PAPER_GAIT
 
@@ -257,3 +264,34 @@ def test_friction_weighted_centroid_is_still_under_isotropic_friction_with_held_
     now = (weights[0, :, None] * x[0]).sum(axis=0) / weights.sum()
     assert np.abs(now - weighted).max() < 1e-12
     assert np.abs(x[0].mean(axis=0) - plain).max() > 1e-4
+
+
+@pytest.mark.parametrize("newton_tol", [1e-3, 1e-12])
+def test_a_step_under_new_multipliers_keeps_their_weighted_sum_of_the_positions(newton_tol):
+    """Lifting, as the implicit step has it: an interval under multipliers ``m'`` (held over
+    it) solves ``m'_i mu (X_i - b_i) = c G_i(X)`` stage by stage, and the ``G_i`` sum to
+    zero, so every Newton update, converged or not, keeps ``sum_i m'_i x_i`` at its value
+    at the interval's start. Hence ``sum m'_i x_new_i - sum m_i x_old_i = sum (m'_i - m_i)
+    x_old_i`` to round-off: the discrete ``d/dt sum m_i x_i = sum (dm_i/dt) x_i``, the
+    friction's change in time at the positions where it happens. Multipliers from the
+    solver's floor (1e-3) to 1, new every step; moments up to 2 bending stiffnesses, which
+    make the solver halve substeps."""
+    params = WormParams(n_segments=12, mu_t=0.8, mu_n=0.8, newton_tol=newton_tol)
+    rng = np.random.default_rng(4)
+    x = straight_positions(params)[None]
+    old = np.ones((1, params.n_nodes))
+    start = (old[0, :, None] * x[0]).sum(axis=0) / old.sum()
+    halvings = 0
+    for _ in range(300):
+        new = np.maximum(rng.uniform(-0.5, 1.0, (1, params.n_nodes)), 1e-3)
+        moments = 2.0 * rng.uniform(-1, 1, (1, params.n_segments - 1))
+        x_new, stats = step(params, x, moments, new)
+        assert not stats[:, FAILED].any()
+        halvings += stats[0, HALVINGS]
+        change = (new[0, :, None] * x_new[0] - old[0, :, None] * x[0]).sum(axis=0)
+        through_friction = ((new - old)[0, :, None] * x[0]).sum(axis=0)
+        assert np.abs(change - through_friction).max() < 1e-13 * params.length
+        x, old = x_new, new
+    assert halvings > 0
+    moved = (old[0, :, None] * x[0]).sum(axis=0) / old.sum() - start
+    assert np.abs(moved).max() > 0.05 * params.length  # lifting does move it
