@@ -7,6 +7,8 @@
   ``inchworm_action`` and ``rollout_inchworm``.
 * The sheet's two-band contraction cycle without lifting (its two halves contracting out
   of phase), ``two_band_action`` and ``rollout_two_band``.
+* The lifting worm's inchworm: grip with the front nodes and bend into an S, grip with the
+  rear nodes and straighten, ``worm_inchworm_action`` and ``rollout_worm_inchworm``.
 
 ``agents.baseline`` searches each family for its best member; the paper's figure scripts
 (``agents.paper``) and the demo run them too.
@@ -39,6 +41,7 @@ def rollout_wave(
     """
     kwargs = {"reset_noise_scale": 0.0, **(env_kwargs or {})}
     kwargs["action_mode"] = "moments"
+    kwargs["friction_control"] = False  # the wave never lifts: every node in full contact
     env = gym.make("crawl_env/Worm-v0", max_episode_steps=None, **kwargs).unwrapped
     env.reset(seed=seed)
     dt = env.params.dt
@@ -151,6 +154,73 @@ def rollout_two_band(
     for step in range(n_steps):
         actions = [
             two_band_action(step, n_bands, *gait, n_actions) for gait in zip(*gaits, strict=True)
+        ]
+        total += env.step(np.array(actions))[1]
+    env.close()
+    return total
+
+
+def worm_inchworm_action(
+    step: int, n_segments: int, amplitude: float, grip_nodes: int, bend_steps: int,
+    relax_steps: int,
+) -> np.ndarray:  # fmt: skip
+    """Lifting worm action ``(2 n_segments,)`` (moments, then node frictions) of the
+    open-loop inchworm at control step ``step``.
+
+    For ``bend_steps`` steps the front ``grip_nodes`` nodes grip (friction action +1) and
+    every other node is lifted (-1) while the body bends into an S: moment action
+    ``+amplitude`` at the interior nodes of the front half, ``-amplitude`` at those of the
+    rear half (0 at the middle node), so the tail is pulled towards the anchored head. For
+    the next ``relax_steps`` the rear ``grip_nodes`` nodes grip, the rest are lifted and
+    the moments are released: the body straightens and pushes the head away from the
+    anchored tail. Every other cycle bends the mirror-image S, so that the sideways shifts
+    of the two cancel.
+    """
+    period = bend_steps + relax_steps
+    bending = step % period < bend_steps
+    node = np.arange(n_segments + 1)
+    gripping = node < grip_nodes if bending else node >= n_segments + 1 - grip_nodes
+    moments = np.zeros(n_segments - 1)
+    if bending:
+        mirror = -1.0 if (step // period) % 2 else 1.0
+        moments = mirror * amplitude * np.sign(n_segments / 2 - node[1:-1])
+    return np.concatenate([moments, np.where(gripping, 1.0, -1.0)]).astype(np.float32)
+
+
+def rollout_worm_inchworm(
+    n_steps: int,
+    amplitude,
+    grip_nodes,
+    bend_steps,
+    relax_steps,
+    env_kwargs: dict | None = None,
+    num_envs: int = 1,
+) -> np.ndarray:
+    """Displacement (body lengths) after ``n_steps`` of the worm's inchworm from the
+    straight start, in ``crawl_env/Worm-v0`` with ``friction_control=True``.
+
+    The gait's parameters: scalars or ``(num_envs,)`` arrays, one gait per env of one native
+    vector env (seed 0, ``reset_noise_scale=0`` unless ``env_kwargs`` set it, as
+    ``rollout_wave``). Returns ``(num_envs,)``.
+    """
+    kwargs = {"reset_noise_scale": 0.0, **(env_kwargs or {}), "friction_control": True}
+    kwargs["action_mode"] = "moments"
+    env = gym.make_vec(
+        "crawl_env/Worm-v0",
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        max_episode_steps=None,
+        **kwargs,
+    )
+    env.reset(seed=[0] * num_envs)
+    n_segments = env.unwrapped.core.params.n_segments
+    gaits = list(zip(*np.broadcast_arrays(amplitude, grip_nodes, bend_steps, relax_steps,
+                                          np.zeros(num_envs))[:4], strict=True))  # fmt: skip
+    total = np.zeros(num_envs)
+    for step in range(n_steps):
+        actions = [
+            worm_inchworm_action(step, n_segments, a, int(g), int(b), int(r))
+            for a, g, b, r in gaits
         ]
         total += env.step(np.array(actions))[1]
     env.close()

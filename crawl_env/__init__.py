@@ -9,6 +9,8 @@ id                             body       what it is
                                           (Example 2)
 ``crawl_env/WormWave-v1``      worm       the same worm, actions are travelling-wave
                                           parameters
+``crawl_env/WormLift-v0``      worm       the worm of ``Worm-v0`` that also sets the friction
+                                          of every node (lifting, ``friction_control=True``)
 ``crawl_env/Sheet-v0``         sheet      the contractile finite-element sheet (Example 1)
 =============================  =========  ================================================
 
@@ -64,6 +66,14 @@ ENV_SPECS: tuple[EnvEntry, ...] = (
         "crawl_env.envs.worm:WormEnv",
         "crawl_env.vector:WormVectorEnv",
         {"action_mode": "wave"},
+        1000,
+        "worm",
+    ),
+    EnvEntry(
+        "crawl_env/WormLift-v0",
+        "crawl_env.envs.worm:WormEnv",
+        "crawl_env.vector:WormVectorEnv",
+        {"friction_control": True},
         1000,
         "worm",
     ),

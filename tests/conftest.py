@@ -36,8 +36,10 @@ PAPER_GAIT = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
 BEST_GRID_WAVE = {"amplitude": 1.0, "omega": 10.0 * np.pi, "k": 9.163}
 
 
-def _velocity(params: WormParams, moments: np.ndarray):
-    """``v = D(x)^{-1} G(x)`` as a ``solve_ivp`` right-hand side (``moments`` per node)."""
+def _velocity(params: WormParams, moments: np.ndarray, friction: np.ndarray | None = None):
+    """``v = (m D(x))^{-1} G(x)`` as a ``solve_ivp`` right-hand side (``moments`` and the
+    friction multipliers ``m``, default 1, per node)."""
+    weights = np.ones(params.n_nodes) if friction is None else friction
     n = params.n_nodes
     lo = np.r_[0, np.arange(n - 2), n - 2]
     hi = np.r_[1, np.arange(2, n), n - 1]
@@ -53,6 +55,7 @@ def _velocity(params: WormParams, moments: np.ndarray):
         assert norm.min() >= d_min  # the reference never enters the regularised regime
         t = d / norm[:, None]
         dmat = params.mu_n * np.eye(2) - (params.mu_n - params.mu_t) * t[:, :, None] * t[:, None]
+        dmat = weights[:, None, None] * dmat
         return np.linalg.solve(dmat, g[:, :, None])[:, :, 0].ravel()
 
     return rhs

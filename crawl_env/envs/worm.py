@@ -67,7 +67,11 @@ class WormEnv(SingleBodyEnv):
     (``n_segments + 1`` more): node ``i``'s friction multiplier ``m_i = min_friction +
     (1 - min_friction) (a + 1) / 2`` scales both of its coefficients over the interval
     (``a = -1`` lifts the node as far as allowed; the solver keeps ``m_i >= 1e-3``, so that
-    a fully lifted worm still has a well-posed step).
+    a fully lifted worm still has a well-posed step). ``crawl_env/WormLift-v0`` is
+    ``Worm-v0`` with ``friction_control=True``: ``Box(-1, 1, (2 n_segments,), float32)``,
+    the ``n_segments - 1`` moments, then the ``n_segments + 1`` node frictions. Lifting is
+    the one way to crawl under isotropic friction: grip with some nodes while the body
+    changes shape, then with others (an inchworm).
 
     Finite actions outside ``[-1, 1]`` are clipped; NaN, inf, a wrong shape or anything but
     real numbers (booleans, complex numbers, strings, objects) raise ``ValueError``.
@@ -101,7 +105,9 @@ class WormEnv(SingleBodyEnv):
     the worm lifts), ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of
     the solver, and ``solver_failed`` (see Episode End). With every node's multiplier
     held, isotropic friction keeps the contact centroid fixed to round-off; lifting moves it
-    only through the multipliers' change in time.
+    only through the multipliers' change in time: a step under new multipliers ``m'`` puts
+    it at ``sum m'_i x_i / sum m'_i`` of the positions *before* the step, to round-off (see
+    ``crawl_env.physics.worm``).
 
     ## Starting State
     Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
@@ -152,6 +158,8 @@ class WormEnv(SingleBodyEnv):
     Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 
     ## Version History
+    * ``WormLift-v0``: the lifting worm gets its own id (``friction_control=True``), for
+      tools that cannot pass keywords (RL Zoo's evaluation env).
     * crawl-env 0.2, the body/task layer: the keywords ``friction_control``,
       ``min_friction`` (lifting) and ``ctrl_cost_weight``, and ``info["reward_ctrl"]``; at
       their defaults the ids are unchanged bit for bit (tested against trajectories

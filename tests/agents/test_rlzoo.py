@@ -17,6 +17,7 @@ ZOO_FILE = ROOT / "configs" / "rlzoo_ppo.yml"
 MIRRORS = {
     "crawl_env/Worm-v0": "worm_ppo.yaml",
     "crawl_env/WormWave-v1": "worm_wave_ppo.yaml",
+    "crawl_env/WormLift-v0": "worm_lift_ppo.yaml",
     "crawl_env/Sheet-v0": "sheet_ppo.yaml",
 }
 

@@ -8,10 +8,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
+from scipy.integrate import solve_ivp
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import crawl_env
+from agents.gaits import worm_inchworm_action
 from crawl_env.envs.worm import WormEnv
+from tests.conftest import _velocity
 
 WORM_IDS = [i for i in crawl_env.ENV_IDS if "Worm" in i]
 
@@ -50,13 +53,20 @@ def test_same_seed_gives_identical_trajectories(env_id):
 
 @pytest.mark.parametrize("env_id", WORM_IDS)
 def test_return_is_zero_under_isotropic_friction_for_random_policies(env_id):
+    """The theorem's condition is friction homogeneous and fixed: an id that lifts gets
+    random moments with every node's friction action held at one common value."""
     env = gym.make(env_id, friction="isotropic", reset_noise_scale=0.005)
     env.action_space.seed(0)
     env.reset(seed=0)
+    lifting = env.unwrapped.body.friction_control
+    n_nodes = env.unwrapped.params.n_nodes
     start = env.unwrapped.centroid.copy()
     total = 0.0
     for _ in range(1000):
-        _, reward, *_ = env.step(env.action_space.sample())
+        action = env.action_space.sample()
+        if lifting:
+            action[-n_nodes:] = -0.3
+        _, reward, *_ = env.step(action)
         total += reward
     assert abs(total) < 1e-12
     assert np.abs(env.unwrapped.centroid - start).max() < 1e-12
@@ -252,6 +262,19 @@ def test_a_failed_wave_step_advances_neither_the_phase_nor_the_wave():
 # -- a worm that lifts -----------------------------------------------------------------------
 
 
+def test_worm_lift_is_worm_v0_that_lifts():
+    plain, lifting = gym.make("crawl_env/Worm-v0"), gym.make("crawl_env/WormLift-v0")
+    same = gym.make("crawl_env/Worm-v0", friction_control=True)
+    assert lifting.unwrapped.body.friction_control and not plain.unwrapped.body.friction_control
+    assert lifting.action_space == same.action_space != plain.action_space
+    assert lifting.observation_space == same.observation_space
+    actions = np.random.default_rng(0).uniform(-1, 1, (20, *same.action_space.shape))
+    for env in (lifting, same):
+        env.reset(seed=3)
+    for action in actions.astype(np.float32):
+        assert np.array_equal(lifting.step(action)[0], same.step(action)[0])
+
+
 def test_lifting_appends_a_friction_multiplier_per_node_to_actions_and_observations():
     plain = gym.make("crawl_env/Worm-v0", n_segments=8)
     lifting = gym.make("crawl_env/Worm-v0", n_segments=8, friction_control=True, min_friction=0.2)
@@ -282,3 +305,48 @@ def test_lifting_worm_contact_centroid_moves_only_when_the_multipliers_change():
     for _ in range(20):
         _, _, _, _, info = env.step(rng.uniform(-1, 1, 40).astype(np.float32))
     assert np.abs(info["contact_centroid"] - start).max() > 1e-6
+
+
+def test_a_lifting_step_moves_the_contact_centroid_to_the_new_weights_of_the_old_positions():
+    """Isotropic friction: a step under new multipliers ``m'`` keeps ``sum m'_i x_i``, so
+    ``info["contact_centroid"]`` after it is ``sum m'_i x_i / sum m'_i`` of the positions
+    *before* it (to round-off), although the worm moved; the multipliers are the observed
+    ones, with the solver's floor of 1e-3 (``min_friction=0``)."""
+    env = gym.make("crawl_env/WormLift-v0", friction="isotropic")
+    env.reset(seed=5)
+    rng = np.random.default_rng(6)
+    travelled = 0.0
+    for _ in range(60):
+        before = env.unwrapped.positions
+        obs, _, _, _, info = env.step(rng.uniform(-1, 1, 40).astype(np.float32))
+        m = env.unwrapped.body.friction[0]
+        assert np.allclose(m, np.maximum(obs[-21:], 1e-3), rtol=1e-6)  # float32 observation
+        expected = (m[:, None] * before).sum(axis=0) / m.sum()
+        assert np.abs(info["contact_centroid"] - expected).max() < 1e-14
+        travelled += np.abs(env.unwrapped.positions - before).max()
+    assert travelled > 1.0
+
+
+def test_the_inchworm_crawls_under_isotropic_friction_as_a_converged_solve_ivp_does():
+    """The open-loop inchworm (``agents.gaits.worm_inchworm_action``: 3 of 11 nodes grip, one
+    step bending into an S, one straightening) moves the worm head first on an isotropic
+    substrate, more than 1 L in 1 s; its displacement is within 0.5% of a BDF solution of
+    the same ODE, ``m_i D_i v_i = G_i``, with the moments and multipliers the env held each
+    step (0.03% measured)."""
+    env = gym.make(
+        "crawl_env/WormLift-v0", friction="isotropic", n_segments=10, reset_noise_scale=0.0
+    )
+    env.reset(seed=0)
+    params, unwrapped = env.unwrapped.params, env.unwrapped
+    reference = unwrapped.positions.ravel()
+    for k in range(20):
+        action = worm_inchworm_action(k, params.n_segments, 1.0, 3, 1, 1)
+        env.step(action)
+        moments = np.zeros(params.n_nodes)
+        moments[1:-1] = unwrapped.max_moment * action[: params.n_segments - 1]
+        rhs = _velocity(params, moments, unwrapped.body.friction[0].copy())
+        sol = solve_ivp(rhs, (0.0, params.dt), reference, method="BDF", rtol=1e-7, atol=1e-10)
+        reference = sol.y[:, -1]
+    reference = reference.reshape(params.n_nodes, 2)[:, 0].mean() / params.length
+    assert reference > 1.0
+    assert abs(unwrapped.centroid[0] / params.length - reference) < 0.005 * reference
