@@ -1,6 +1,9 @@
 """Open-loop baselines: the best gait of a fixed family, to compare every agent with.
 
-* Worm envs: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``.
+* Worm envs: a grid over the paper's travelling wave ``M_i = A sin(omega t - k s_i)``; a
+  worm that lifts (``friction_control``) also searches the inchworm
+  (``agents.gaits.worm_inchworm_action``: its amplitude, gripping nodes and timing) and
+  takes the faster of the two families.
 * Sheet-v0: the inchworm (lift the rear and contract, lift the front and relax) with its
   timing (steps per half cycle) and the rear/front split searched; without friction control
   (``friction_control=False``, nothing can be lifted) the two-band cycle
@@ -25,7 +28,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from agents.gaits import rollout_inchworm, rollout_two_band, rollout_wave
+from agents.gaits import rollout_inchworm, rollout_two_band, rollout_wave, rollout_worm_inchworm
 from agents.runfiles import write_json
 from crawl_env import body_of
 
@@ -33,6 +36,8 @@ INCHWORM_STEPS = tuple(range(1, 9))  # steps per contraction / per relaxation
 TWO_BAND_PERIODS = (2, 3, 4, 5, 6, 8, 10, 12, 14, 16, 20, 24, 32, 40)  # control steps
 TWO_BAND_PHASES = tuple(np.pi * k / 8 for k in range(-7, 9))  # the front band's lag
 TWO_BAND_AMPLITUDES = (0.25, 0.5, 0.75, 1.0)  # fraction of max_contraction
+WORM_INCHWORM_AMPLITUDES = (0.25, 0.5, 0.75, 1.0)  # fraction of max_moment
+WORM_INCHWORM_STEPS = (1, 2, 3)  # steps of bending / of straightening
 
 
 def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
@@ -40,6 +45,11 @@ def wave_limits(env_kwargs: dict) -> tuple[float, float, float]:
     read from the env itself (its defaults: the Nyquist limits of ``dt`` and of the grid)."""
     env = gym.make("crawl_env/Worm-v0", **env_kwargs).unwrapped
     return env.max_moment, env.omega_max, env.k_max
+
+
+def worm_params(env_kwargs: dict):
+    """The ``WormParams`` of a Worm env configured by kwargs."""
+    return gym.make("crawl_env/Worm-v0", **env_kwargs).unwrapped.params
 
 
 def sheet_steps(seconds: float, env_kwargs: dict) -> tuple[int, int]:
@@ -164,8 +174,48 @@ def two_band_grid(env_kwargs: dict | None = None, seconds: float = 10.0) -> list
     ]
 
 
+def worm_lifts(env_id: str, env_kwargs: dict) -> bool:
+    """Whether a worm env so configured sets its nodes' friction (``friction_control``,
+    from the registration's kwargs and ``env_kwargs``)."""
+    return bool({**gym.spec(env_id).kwargs, **env_kwargs}.get("friction_control", False))
+
+
+def worm_inchworm_grid(env_kwargs: dict | None = None, seconds: float = 6.0) -> list[dict]:
+    """Every worm inchworm of ``WORM_INCHWORM_AMPLITUDES`` x gripping nodes ``1 .. n/2`` x
+    ``WORM_INCHWORM_STEPS``^2, run as one native vector env from the straight start."""
+    env_kwargs = env_kwargs or {}
+    params = worm_params(env_kwargs)
+    n_steps = int(round(seconds / params.dt))
+    grid = [
+        (amplitude, grip, bend, relax)
+        for amplitude in WORM_INCHWORM_AMPLITUDES
+        for grip in range(1, params.n_nodes // 2 + 1)
+        for bend in WORM_INCHWORM_STEPS
+        for relax in WORM_INCHWORM_STEPS
+    ]
+    columns = [np.array(column) for column in zip(*grid, strict=True)]
+    displacement = rollout_worm_inchworm(n_steps, *columns, env_kwargs, num_envs=len(grid))
+    return [
+        {
+            "amplitude": float(a),
+            "grip_nodes": int(g),
+            "bend_steps": int(b),
+            "relax_steps": int(r),
+            "displacement": float(d),
+            "speed": float(d / (n_steps * params.dt)),
+        }
+        for (a, g, b, r), d in zip(grid, displacement, strict=True)
+    ]
+
+
 def best_for(env_id: str, env_kwargs: dict) -> dict:
     """The best open-loop gait of the env's family (a few seconds of rollouts)."""
+    if body_of(env_id) == "worm" and worm_lifts(env_id, env_kwargs):
+        inchworm = max(worm_inchworm_grid(env_kwargs), key=lambda row: row["speed"])
+        wave = best_gait(env_kwargs)
+        if wave["speed"] > inchworm["speed"]:
+            return {"kind": "worm-wave", **wave}
+        return {"kind": "worm-inchworm", **inchworm}
     if body_of(env_id) == "sheet" and env_kwargs.get("friction_control", True):
         rows = inchworm_grid(env_kwargs)
         return {"kind": "sheet-inchworm", **max(rows, key=lambda row: row["speed"])}
@@ -177,6 +227,11 @@ def best_for(env_id: str, env_kwargs: dict) -> dict:
 
 def speed_for(env_id: str, gait: dict, seconds: float, env_kwargs: dict) -> float:
     """Mean speed (L per unit time) of ``gait`` over ``seconds`` in the env so configured."""
+    if gait.get("kind") == "worm-inchworm":
+        dt = worm_params(env_kwargs).dt
+        n_steps = int(round(seconds / dt))
+        args = (gait["amplitude"], gait["grip_nodes"], gait["bend_steps"], gait["relax_steps"])
+        return float(rollout_worm_inchworm(n_steps, *args, env_kwargs)[0] / (n_steps * dt))
     if gait.get("kind") == "sheet-two-band":
         dt = sheet_dt(env_kwargs)
         n_steps = int(round(seconds / dt))
@@ -201,6 +256,11 @@ def describe(gait: dict) -> str:
             f"two-band cycle: period {gait['period_steps']} steps, front lagging by "
             f"{gait['phase'] / np.pi:+.3f} pi, amplitude {gait['amplitude']:g} max_contraction"
         )
+    if gait.get("kind") == "worm-inchworm":
+        return (
+            f"inchworm: {gait['grip_nodes']} nodes grip, bend {gait['bend_steps']}, "
+            f"straighten {gait['relax_steps']} steps, amplitude {gait['amplitude']:g} max_moment"
+        )
     if gait.get("kind") == "sheet-inchworm":
         return (
             f"inchworm: contract {gait['contract_steps']}, relax {gait['relax_steps']} "
@@ -210,7 +270,8 @@ def describe(gait: dict) -> str:
 
 
 GAIT_PARAMETERS = ("kind", "omega", "k", "contract_steps", "relax_steps", "rear_bands",
-                   "period_steps", "phase", "amplitude")  # fmt: skip
+                   "period_steps", "phase", "amplitude", "grip_nodes",
+                   "bend_steps")  # fmt: skip
 
 
 def units(env_id: str) -> tuple[str, str]:
@@ -298,19 +359,25 @@ def run_worm_wave(omegas, ks, seconds: float, out: Path, env_kwargs: dict | None
     return best
 
 
+def run_worm_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
+    """The ``crawl baseline worm-inchworm`` job: CSV of every gait and the best as JSON."""
+    rows = worm_inchworm_grid(env_kwargs, seconds)
+    return write_grid("worm-inchworm", rows, seconds, out, env_kwargs)
+
+
 def run_sheet_inchworm(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-inchworm`` job: CSV of every timing and the best as JSON."""
     rows = inchworm_grid(env_kwargs, seconds)
-    return write_sheet_grid("sheet-inchworm", rows, seconds, out, env_kwargs)
+    return write_grid("sheet-inchworm", rows, seconds, out, env_kwargs)
 
 
 def run_sheet_two_band(seconds: float, out: Path, env_kwargs: dict | None = None) -> dict:
     """The ``crawl baseline sheet-two-band`` job: CSV of every cycle and the best as JSON."""
     rows = two_band_grid(env_kwargs, seconds)
-    return write_sheet_grid("sheet-two-band", rows, seconds, out, env_kwargs)
+    return write_grid("sheet-two-band", rows, seconds, out, env_kwargs)
 
 
-def write_sheet_grid(
+def write_grid(
     kind: str, rows: list[dict], seconds: float, out: Path, env_kwargs: dict | None
 ) -> dict:
     """Write ``<kind>_grid.csv`` (every row) and ``<kind>_best.json`` (the fastest) in

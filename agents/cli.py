@@ -5,6 +5,7 @@
     crawl eval runs/Worm-v0-seed0-... --verify   # deterministic episodes vs best open-loop wave
     crawl baseline worm-wave                     # (omega, k) grid of the paper's wave
     crawl baseline sheet-two-band                # finite sheet, no lifting: two-band cycles
+    crawl baseline worm-inchworm                 # the lifting worm's inchworm
     crawl optimize worm-periodic                 # the optimal periodic gait (the yardstick)
     crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl paper optimum                          # the optimal gait against K and max_moment
@@ -151,54 +152,77 @@ def add_baseline_parser(subparsers) -> None:
     )
     wave.add_argument("--out", default="runs/baseline", help="output dir (default: runs/baseline)")
     wave.set_defaults(command=run_baseline)
-    add_sheet_baseline(
-        kinds,
-        "sheet-inchworm",
+    for name, family in GRID_FAMILIES.items():
+        add_grid_baseline(kinds, name, *family, common)
+
+
+# the gait families searched over a grid by ``crawl baseline NAME``: (the id whose body it
+# drives, help, default env kwargs, default rollout duration in the body's time unit)
+GRID_FAMILIES = {
+    "worm-inchworm": (
+        "crawl_env/Worm-v0",
+        "the lifting worm's inchworm (grip with the front nodes and bend into an S, grip "
+        "with the rear nodes and straighten) with its amplitude, gripping nodes and timing "
+        "searched",
+        {},
+        6.0,
+    ),
+    "sheet-inchworm": (
+        "crawl_env/Sheet-v0",
         "the sheet's inchworm with its timing (steps per half cycle) and split searched",
         {},
-        common,
-    )
-    add_sheet_baseline(
-        kinds,
-        "sheet-two-band",
+        10.0,
+    ),
+    "sheet-two-band": (
+        "crawl_env/Sheet-v0",
         "the sheet's two-band contraction cycle (rear and front halves, no lifting) with its "
         "period, phase and amplitude searched",
         {"kinematics": "finite", "friction_control": False},
-        common,
-    )
+        10.0,
+    ),
+}
 
 
-def add_sheet_baseline(kinds, name: str, help_text: str, env_kwargs: dict, common) -> None:
-    """A ``crawl baseline`` subcommand for a Sheet-v0 gait family: --seconds/--env-kwargs/--out."""
+def add_grid_baseline(kinds, name: str, env_id: str, help_text: str, env_kwargs: dict,
+                      seconds: float, common) -> None:  # fmt: skip
+    """A ``crawl baseline`` subcommand for a gait family searched over a grid:
+    --seconds/--env-kwargs/--out."""
     parser = kinds.add_parser(name, help=help_text, parents=[common])
     parser.add_argument(
-        "--seconds", type=float, default=10.0, help="rollout duration (default: 10)"
+        "--seconds", type=float, default=seconds, help=f"rollout duration (default: {seconds:g})"
     )
     parser.add_argument(
         "--env-kwargs",
         type=json_mapping,
         default=env_kwargs,
-        help=f"Sheet-v0 kwargs as JSON (default: '{json.dumps(env_kwargs)}')",
+        help=f"{env_id.split('/')[1]} kwargs as JSON (default: '{json.dumps(env_kwargs)}')",
     )
     parser.add_argument(
         "--out", default="runs/baseline", help="output dir (default: runs/baseline)"
     )
-    parser.set_defaults(command=run_sheet_baseline)
+    parser.set_defaults(command=run_grid_baseline)
 
 
-def run_sheet_baseline(args) -> None:
-    """``crawl baseline sheet-inchworm`` and ``sheet-two-band``: search the family's grid."""
+def run_grid_baseline(args) -> None:
+    """``crawl baseline worm-inchworm``, ``sheet-inchworm`` and ``sheet-two-band``: search
+    the family's grid."""
     require_extra("matplotlib")
     from agents import baseline
 
-    with user_errors("--env-kwargs"):
-        baseline.sheet_steps(args.seconds, args.env_kwargs)  # builds the env once: validates
-    run = {"sheet-inchworm": baseline.run_sheet_inchworm,
+    env_id = GRID_FAMILIES[args.kind][0]
+    with user_errors("--env-kwargs"):  # builds the env once: validates
+        if env_id == "crawl_env/Worm-v0":
+            baseline.worm_params(args.env_kwargs)
+        else:
+            baseline.sheet_steps(args.seconds, args.env_kwargs)
+    run = {"worm-inchworm": baseline.run_worm_inchworm,
+           "sheet-inchworm": baseline.run_sheet_inchworm,
            "sheet-two-band": baseline.run_sheet_two_band}[args.kind]  # fmt: skip
     best = run(args.seconds, Path(args.out), args.env_kwargs)
+    speed_unit, time_unit = baseline.units(env_id)
     print(
-        f"best {baseline.describe(best)}: {best['speed']:.4g} L per unit time "
-        f"(displacement {best['displacement']:.4g} L in {args.seconds:g} time units)"
+        f"best {baseline.describe(best)}: {best['speed']:.4g} {speed_unit} "
+        f"(displacement {best['displacement']:.4g} L in {args.seconds:g} {time_unit})"
     )
     stem = Path(args.out) / args.kind.replace("-", "_")
     wrote([stem.with_name(stem.name + "_grid.csv"), stem.with_name(stem.name + "_best.json")])

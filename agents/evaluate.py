@@ -238,6 +238,9 @@ def plot_kymograph(plt, actions: np.ndarray, unwrapped, body: str):
         ax.set_ylabel(f"bands 0-{bands - 1}: contraction; then friction")
         if rows > bands:
             ax.axhline(bands - 0.5, color="k", lw=1)
+    elif rows > unwrapped.params.n_segments - 1:  # lifting: the moments, then the frictions
+        ax.set_ylabel("moment at node i, then friction of node i - n")
+        ax.axhline(unwrapped.params.n_segments - 0.5, color="k", lw=1)
     else:
         ax.set_ylabel("moment at node i (head at top)")
     ax.set_title(f"actions over the last {len(window)} control steps")
@@ -264,12 +267,7 @@ def main(args) -> dict:
     )
     summary["speed_ratio"] = summary["mean_speed"] / summary["best_gait_speed"]
     if body_of(cfg.env_id) == "worm" and not getattr(args, "no_optimum", False):
-        from agents.optimize import optimum_over
-
-        summary.update(
-            optimum_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"])
-        )
-        summary["optimum_ratio"] = summary["mean_speed"] / summary["optimum_speed"]
+        summary.update(optimum_summary(run_dir, cfg, result["env"], summary))
     first = result["episodes"][0]
     if args.verify:
         summary.update(verify(first, cfg, summary))
@@ -289,6 +287,20 @@ def main(args) -> dict:
         print_summary(summary)
         runfiles.wrote(written)
     return summary
+
+
+def optimum_summary(run_dir: Path, cfg: ExperimentConfig, unwrapped, summary: dict) -> dict:
+    """The optimal periodic gait without lifting (``agents.optimize``) over the episode's
+    duration and the policy's share of it; ``lifts``: whether the policy may lift (and so
+    beat it). Under isotropic friction that optimum is 0, by the theorem: not computed."""
+    from agents.optimize import optimum_over
+
+    out = {"lifts": baseline.worm_lifts(cfg.env_id, cfg.env_kwargs)}
+    if unwrapped.params.mu_t == unwrapped.params.mu_n:
+        return {**out, "optimum_gait": None, "optimum_speed": 0.0}
+    out.update(optimum_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"]))
+    out["optimum_ratio"] = summary["mean_speed"] / out["optimum_speed"]
+    return out
 
 
 def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
@@ -320,12 +332,15 @@ def print_summary(summary: dict) -> None:
     )
     print(f"  {baseline.describe_best(summary, env_id)}")
     print(f"  ratio       {summary['speed_ratio']:.3f}")
+    without = " without lifting" if summary.get("lifts") else ""
     if "optimum_ratio" in summary:
         print(
             f"  optimum     {summary['optimum_speed']:.4f} {speed_unit} over {seconds} (the "
-            f"optimal periodic gait, period {summary['optimum_gait']['period']} steps): the "
-            f"policy reaches {summary['optimum_ratio']:.1%} of it"
+            f"optimal periodic gait{without}, period {summary['optimum_gait']['period']} "
+            f"steps): the policy reaches {summary['optimum_ratio']:.1%} of it"
         )
+    elif "optimum_speed" in summary:  # isotropic friction
+        print(f"  optimum     0 {speed_unit}{without}: under isotropic friction no moments move it")
     print(f"  solver      {summary['solver_failures']} failed steps (each ends its episode)")
     if "verify_relative_change" in summary:
         change = summary["verify_relative_change"]

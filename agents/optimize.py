@@ -306,13 +306,17 @@ def env_of(args) -> tuple[str, dict]:
 
 
 def policy_actions(run_dir: str | None, seed: int = 0) -> np.ndarray | None:
-    """The actions of one deterministic episode of the run's policy (moments mode only)."""
+    """The actions of one deterministic episode of the run's policy (moments mode without
+    lifting only)."""
     if not run_dir:
         return None
+    from agents.baseline import worm_lifts
     from agents.evaluate import evaluate_policy, load_run
 
     model, obs_normalizer, cfg, _ = load_run(Path(run_dir))
     if cfg.env_kwargs.get("action_mode", "moments") != "moments" or "Wave" in cfg.env_id:
+        return None
+    if worm_lifts(cfg.env_id, cfg.env_kwargs):  # no start for gaits in full contact
         return None
     result = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.seed + 10_000)
     return np.clip(np.asarray(result["episodes"][0]["actions"]), -1.0, 1.0)
@@ -412,9 +416,11 @@ def main_episode(args) -> dict:
     return result
 
 
-# kwargs that change how actions become moments, not the worm: the optimum in moment space
-# is the same for them (and bounds the wave mode's policies too)
-ACTION_ONLY_KWARGS = ("action_mode", "omega_max", "k_max", "wave_time_constant")
+# kwargs that change how actions become moments (or friction), not the worm: the optimum in
+# moment space, every node in full contact, is the same for them (and bounds the wave mode's
+# policies too; a lifting worm can beat it)
+ACTION_ONLY_KWARGS = ("action_mode", "omega_max", "k_max", "wave_time_constant",
+                      "friction_control", "min_friction")  # fmt: skip
 
 
 def cache_dir() -> Path:

@@ -16,7 +16,9 @@ more for ``sheet_finite_ppo`` (one thread).
 
 Targets: moments mode at least 1.2x the best travelling wave; wave mode at least 0.95x of
 it; the sheet with friction control at least the tuned inchworm (1.0x); the finite-strain
-sheet without lifting at least the best two-band cycle (1.0x).
+sheet without lifting at least the best two-band cycle (1.0x); the lifting worm (paper
+and isotropic friction) at least the best open-loop gait of its families (the wave and
+the worm's inchworm, 1.0x).
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ from pathlib import Path
 from agents.cli import build_parser
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
-TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0}
+TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0,
+           "worm_lift_ppo": 1.0, "worm_lift_isotropic_ppo": 1.0}  # fmt: skip
 VERIFY_LIMIT = 0.05
 
 

@@ -87,3 +87,30 @@ def test_linear_sheet_without_lifting_has_no_moving_two_band_cycle():
     kwargs = {"nx": 4, "ny": 4, "n_bands": 2, "friction_control": False}
     rows = baseline.two_band_grid(kwargs, seconds=1.0)
     assert max(abs(row["displacement"]) for row in rows) < 1e-13
+
+
+def test_worm_inchworm_grid_writes_csv_and_best(tmp_path):
+    kwargs = '{"n_segments": 6, "friction": "isotropic"}'
+    main(["baseline", "worm-inchworm", "--seconds", "1", "--env-kwargs", kwargs,
+          "--out", str(tmp_path)])  # fmt: skip
+    rows = list(csv.DictReader(open(tmp_path / "worm_inchworm_grid.csv")))
+    assert len(rows) == 4 * 3 * 3 * 3  # amplitudes x gripping nodes 1..3 x bend x straighten
+    best = json.loads((tmp_path / "worm_inchworm_best.json").read_text())
+    assert best["kind"] == "worm-inchworm"
+    assert best["speed"] == pytest.approx(max(float(row["speed"]) for row in rows))
+    assert best["speed"] > 0.1
+
+
+def test_lifting_worm_baseline_is_the_faster_family_and_replays_at_its_speed():
+    """Isotropic friction: no wave moves the worm, the inchworm does. With nothing to lift
+    (``min_friction=1``) under the paper's friction the wave is the faster family."""
+    kwargs = {"n_segments": 6, "friction": "isotropic"}
+    gait = baseline.best_for("crawl_env/WormLift-v0", kwargs)
+    assert gait["kind"] == "worm-inchworm" and gait["speed"] > 0.3
+    assert gait["speed"] == max(row["speed"] for row in baseline.worm_inchworm_grid(kwargs))
+    assert baseline.speed_for("crawl_env/WormLift-v0", gait, 6.0, kwargs) == pytest.approx(
+        gait["speed"]
+    )
+    assert "inchworm" in baseline.describe(gait)
+    grounded = baseline.best_for("crawl_env/WormLift-v0", {"n_segments": 6, "min_friction": 1.0})
+    assert grounded["kind"] == "worm-wave" and grounded["speed"] > 0.1
