@@ -75,7 +75,7 @@ def test_a_missing_config_file(write, capsys):
         (
             "env_id: crawl_env/Nope-v0\n",
             "env_id 'crawl_env/Nope-v0' is not registered; known: crawl_env/Sheet-v0, "
-            "crawl_env/Worm-v0, crawl_env/WormWave-v1",
+            "crawl_env/Worm-v0, crawl_env/WormLift-v0, crawl_env/WormWave-v1",
         ),
         (
             "ppo: [\n",
