@@ -140,24 +140,12 @@ def rollout_two_band(
     per env of one native vector env (seed 0 for each, so every gait starts as a single
     ``gym.make`` env with ``reset(seed=0)`` does). Returns ``(num_envs,)``.
     """
-    env = gym.make_vec(
-        "crawl_env/Sheet-v0",
-        num_envs=num_envs,
-        vectorization_mode="vector_entry_point",
-        max_episode_steps=None,
-        **(env_kwargs or {}),
-    )
-    env.reset(seed=[0] * num_envs)
-    n_bands, n_actions = env.unwrapped.core.params.n_bands, env.single_action_space.shape[0]
-    gaits = np.broadcast_arrays(period_steps, phase, amplitude, np.zeros(num_envs))[:3]
-    total = np.zeros(num_envs)
-    for step in range(n_steps):
-        actions = [
-            two_band_action(step, n_bands, *gait, n_actions) for gait in zip(*gaits, strict=True)
-        ]
-        total += env.step(np.array(actions))[1]
-    env.close()
-    return total
+
+    def action(step, params, n_actions, period, lag, amp):
+        return two_band_action(step, params.n_bands, period, lag, amp, n_actions)
+
+    gait = (period_steps, phase, amplitude)
+    return batch_returns("crawl_env/Sheet-v0", env_kwargs or {}, num_envs, n_steps, action, *gait)
 
 
 def worm_inchworm_action(
@@ -205,23 +193,30 @@ def rollout_worm_inchworm(
     """
     kwargs = {"reset_noise_scale": 0.0, **(env_kwargs or {}), "friction_control": True}
     kwargs["action_mode"] = "moments"
-    env = gym.make_vec(
-        "crawl_env/Worm-v0",
-        num_envs=num_envs,
-        vectorization_mode="vector_entry_point",
-        max_episode_steps=None,
-        **kwargs,
-    )
+
+    def action(step, params, _, amp, grip, bend, relax):
+        return worm_inchworm_action(step, params.n_segments, amp, int(grip), int(bend), int(relax))
+
+    gait = (amplitude, grip_nodes, bend_steps, relax_steps)
+    return batch_returns("crawl_env/Worm-v0", kwargs, num_envs, n_steps, action, *gait)
+
+
+def batch_returns(env_id: str, env_kwargs: dict, num_envs: int, n_steps: int, action,
+                  *parameters) -> np.ndarray:  # fmt: skip
+    """Return of each of ``num_envs`` open-loop gaits, run as one native vector env of
+    ``env_id`` (every env reset with seed 0, no time limit) for ``n_steps`` steps.
+
+    ``parameters``: scalars or ``(num_envs,)`` arrays, broadcast to one tuple per env;
+    ``action(step, params, n_actions, *gait)`` is env ``i``'s action at ``step``, with
+    ``params`` the body's parameters. Returns ``(num_envs,)``.
+    """
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                       max_episode_steps=None, **env_kwargs)  # fmt: skip
     env.reset(seed=[0] * num_envs)
-    n_segments = env.unwrapped.core.params.n_segments
-    gaits = list(zip(*np.broadcast_arrays(amplitude, grip_nodes, bend_steps, relax_steps,
-                                          np.zeros(num_envs))[:4], strict=True))  # fmt: skip
+    params, n_actions = env.unwrapped.core.params, env.single_action_space.shape[0]
+    gaits = list(zip(*np.broadcast_arrays(*parameters, np.zeros(num_envs))[:-1], strict=True))
     total = np.zeros(num_envs)
     for step in range(n_steps):
-        actions = [
-            worm_inchworm_action(step, n_segments, a, int(g), int(b), int(r))
-            for a, g, b, r in gaits
-        ]
-        total += env.step(np.array(actions))[1]
+        total += env.step(np.array([action(step, params, n_actions, *g) for g in gaits]))[1]
     env.close()
     return total
