@@ -213,19 +213,24 @@ def step(params: WormParams, x: np.ndarray, moments: np.ndarray, friction=None):
         raise ValueError(
             f"moments must have shape ({x.shape[0]}, {params.n_nodes - 2}), got {moments.shape}"
         )
-    if friction is None:
-        friction = np.ones((x.shape[0], params.n_nodes))
-    friction = np.ascontiguousarray(friction, dtype=np.float64)
-    if friction.shape != (x.shape[0], params.n_nodes):
-        raise ValueError(
-            f"friction must have shape ({x.shape[0]}, {params.n_nodes}), got {friction.shape}"
-        )
-    if not (np.all(friction > 0.0) and np.all(friction <= 1.0)):
-        raise ValueError("friction multipliers must be in (0, 1]")
+    friction = friction_multipliers(friction, (x.shape[0], params.n_nodes))
     out = np.empty_like(x)
     stats = np.zeros((x.shape[0], N_STATS), dtype=np.int64)
     advance(params, x, pad_moments(moments, params.n_nodes), friction, out, stats)
     return out, stats
+
+
+def friction_multipliers(friction, shape: tuple[int, ...]) -> np.ndarray:
+    """``friction`` as a C-contiguous float64 array of ``shape`` (all ones if None), every
+    multiplier in ``(0, 1]``; ``ValueError`` otherwise."""
+    if friction is None:
+        return np.ones(shape)
+    friction = np.ascontiguousarray(friction, dtype=np.float64)
+    if friction.shape != shape:
+        raise ValueError(f"friction must have shape {shape}, got {friction.shape}")
+    if not (np.all(friction > 0.0) and np.all(friction <= 1.0)):
+        raise ValueError("friction multipliers must be in (0, 1]")
+    return friction
 
 
 def advance(params: WormParams, x, full_moments, friction, out, stats) -> None:

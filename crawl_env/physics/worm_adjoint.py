@@ -10,6 +10,7 @@ the recorded steps in reverse, and for each stage, with ``lam = dJ/dX``:
     mu = R_X^{-T} lam          (the analytic Newton matrix, banded LU, a transposed solve)
     dJ/db += W D(X) mu         (D is symmetric)
     dJ/dM += c (dG/dM)^T mu    (G is linear in the moments: ``moment_force_vjp``)
+    dJ/dm_i -= mu_i . D_i(X) (X_i - b_i)   (the friction multipliers, ``W = diag(m)``)
 
 and stage 2's base ``b = x0 + (1 - gamma)/gamma (X1 - x0)`` hands its share to ``X1`` and
 ``x0``. The gradient is that of the discrete map whose stages are solved exactly: with the
@@ -20,8 +21,10 @@ to round-off, which the tests check against central finite differences.
 The objective is a weighted sum of the centroid's x coordinates along the trajectory,
 ``J = sum_k w_k xbar_k`` (``xbar_k`` after ``k`` control steps, ``k = 0 .. T``): the
 displacement is ``w_T = 1/L, w_0 = -1/L``, a mean speed over a window its difference over
-the window's duration. Under isotropic friction ``J`` does not depend on the moments, and
-neither does its gradient: it vanishes to round-off.
+the window's duration. Under isotropic friction and fixed friction ``J`` does not depend
+on the moments, and neither does its gradient: it vanishes to round-off. The multipliers
+may change from step to step (a worm that lifts); the gradient with respect to them is
+that of the same discrete map.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ from crawl_env.physics.worm import (
     RATIO,
     WormParams,
     _advance_one,
+    friction_multipliers,
     pad_moments,
 )
 from crawl_env.physics.worm_forces import (
@@ -61,10 +65,10 @@ class GradientError(RuntimeError):
 
 @njit(cache=True)
 def _stage_adjoint(X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam, grad_m,
-                   lam_base, work):  # fmt: skip
-    """One stage backwards: ``lam = dJ/dX`` in; ``grad_m += c (dG/dM)^T mu`` and
-    ``lam_base = W D(X) mu`` (``dJ/db``) out, ``mu = R_X^{-T} lam``. False if the Newton
-    matrix cannot be factored."""
+                   grad_w, lam_base, work):  # fmt: skip
+    """One stage backwards: ``lam = dJ/dX`` in; ``grad_m += c (dG/dM)^T mu``,
+    ``grad_w -= mu_i . D_i (X_i - b_i)`` and ``lam_base = W D(X) mu`` (``dJ/db``) out,
+    ``mu = R_X^{-T} lam``. False if the Newton matrix cannot be factored."""
     seg, chord, disp, rhs, ab, piv, da, db, gm = work
     n_nodes = X.shape[0]
     geometry(X, l0, seg, chord)
@@ -87,15 +91,18 @@ def _stage_adjoint(X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam, 
         grad_m[i] += c * gm[i]
     lam_base[:] = 0.0
     add_friction(chord, mu, weights, mu_t, mu_n, lam_base)
+    for i in range(n_nodes):  # mu_i . D_i disp_i = disp_i . (W D mu)_i / m_i, D symmetric
+        grad_w[i] -= (disp[i, 0] * lam_base[i, 0] + disp[i, 1] * lam_base[i, 1]) / weights[i]
     return True
 
 
 @njit(cache=True)
 def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t, mu_n, lam,
-                  grad_m):  # fmt: skip
+                  grad_m, grad_w):  # fmt: skip
     """One control step backwards through its ``taken`` recorded SDIRK2 steps: ``lam`` is
-    ``dJ/dx`` after the step on entry and before it on exit; ``grad_m: (n_nodes,)`` receives
-    ``dJ/dM`` of the step's held moments. False if a matrix cannot be factored."""
+    ``dJ/dx`` after the step on entry and before it on exit; ``grad_m, grad_w: (n_nodes,)``
+    receive ``dJ/dM`` and ``dJ/dm`` of the step's held moments and friction multipliers.
+    False if a matrix cannot be factored."""
     n_nodes = lam.shape[0]
     work = (
         np.empty((n_nodes - 1, SEG_COLS)),
@@ -112,6 +119,7 @@ def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t,
     lam_b = np.empty((n_nodes, 2))
     lam_x1 = np.empty((n_nodes, 2))
     grad_m[:] = 0.0
+    grad_w[:] = 0.0
     for s in range(taken - 1, -1, -1):
         x0, x1, x2 = record[s, 0], record[s, 1], record[s, 2]
         c = GAMMA * record_h[s]
@@ -120,7 +128,7 @@ def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t,
                 base[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
         # stage 2: X2 solves R(X2; b2), b2 = (1 - RATIO) x0 + RATIO X1
         if not _stage_adjoint(x2, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam,
-                              grad_m, lam_b, work):  # fmt: skip
+                              grad_m, grad_w, lam_b, work):  # fmt: skip
             return False
         for i in range(n_nodes):
             for d in range(2):
@@ -128,7 +136,7 @@ def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t,
                 lam[i, d] = (1.0 - RATIO) * lam_b[i, d]
         # stage 1: X1 solves R(X1; x0)
         if not _stage_adjoint(x1, x0, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam_x1,
-                              grad_m, lam_b, work):  # fmt: skip
+                              grad_m, grad_w, lam_b, work):  # fmt: skip
             return False
         for i in range(n_nodes):
             for d in range(2):
@@ -142,6 +150,8 @@ def centroid_functional_and_grad(
     moments: np.ndarray,
     weights: np.ndarray,
     friction: np.ndarray | None = None,
+    *,
+    friction_grad: bool = False,
 ):
     """``J = sum_k weights[k] xbar_k`` along the trajectory of ``moments`` from ``x0``, and
     its exact gradient.
@@ -151,7 +161,9 @@ def centroid_functional_and_grad(
     x0 : (n_nodes, 2) initial positions.
     moments : (T, n_segments - 1) interior moments of each control step.
     weights : (T + 1,) weight of the centroid's x coordinate after each step (0 = start).
-    friction : (n_nodes,) per-node friction multipliers held throughout, default 1.
+    friction : per-node friction multipliers in (0, 1], held throughout ``(n_nodes,)`` or
+        per control step ``(T, n_nodes)``; default 1.
+    friction_grad : also return the gradient with respect to the multipliers.
 
     Returns
     -------
@@ -159,6 +171,8 @@ def centroid_functional_and_grad(
     grad_moments : (T, n_segments - 1)
     grad_x0 : (n_nodes, 2)
     x_final : (n_nodes, 2)
+    grad_friction : (T, n_nodes), only with ``friction_grad``: of each step's multipliers
+        (summed over the steps, that of multipliers held throughout).
 
     Raises
     ------
@@ -173,7 +187,9 @@ def centroid_functional_and_grad(
             f"moments must be (T, {n - 2}) and weights (T + 1,), got {moments.shape} and "
             f"{weights.shape}"
         )
-    w_node = np.ones(n) if friction is None else np.asarray(friction, dtype=np.float64)
+    if friction is not None and np.ndim(friction) == 1:
+        friction = np.broadcast_to(friction, (steps, n))
+    w_node = friction_multipliers(friction, (steps, n))
     full = pad_moments(moments, n)
     x = np.array(x0, dtype=np.float64)
     if x.shape != (n, 2):
@@ -186,8 +202,8 @@ def centroid_functional_and_grad(
             record = np.empty((capacity, 3, n, 2))
             record_h = np.empty(capacity)
             out = np.empty_like(x)
-            taken = _advance_one(x, full[k], w_node, *params.kernel_args, out, stats, record,
-                                 record_h)  # fmt: skip
+            taken = _advance_one(x, full[k], w_node[k], *params.kernel_args, out, stats,
+                                 record, record_h)  # fmt: skip
             if taken <= capacity:
                 break
             capacity = 2 * taken
@@ -200,14 +216,17 @@ def centroid_functional_and_grad(
     lam = np.zeros((n, 2))
     lam[:, 0] = weights[steps] / n
     grad = np.zeros((steps, n))
+    grad_w = np.zeros((steps, n))
     l0, k_s, k_b = params.rest_length, params.stretch_stiffness, params.bend_stiffness
     for k in range(steps - 1, -1, -1):
         record, record_h, taken = records[k]
-        ok = _step_adjoint(record, record_h, taken, full[k], w_node, l0, k_s, k_b, params.mu_t,
-                           params.mu_n, lam, grad[k])  # fmt: skip
+        ok = _step_adjoint(record, record_h, taken, full[k], w_node[k], l0, k_s, k_b,
+                           params.mu_t, params.mu_n, lam, grad[k], grad_w[k])  # fmt: skip
         if not ok:
             raise GradientError(f"the Newton matrix of step {k} cannot be factored")
         lam[:, 0] += weights[k] / n
+    if friction_grad:
+        return value, grad[:, 1:-1], lam, x, grad_w
     return value, grad[:, 1:-1], lam, x
 
 

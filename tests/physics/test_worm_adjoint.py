@@ -92,6 +92,30 @@ def test_gradient_of_a_window_speed_matches_finite_differences():
     assert value != 0.0
 
 
+@pytest.mark.parametrize("friction", [{"mu_t": 0.1}, {"mu_t": 1.0}], ids=["paper", "isotropic"])
+def test_friction_gradient_matches_central_finite_differences(friction):
+    """Multipliers that change every step (a worm that lifts), from the solver's floor to 0.9:
+    the gradient with respect to them and to the moments, against central differences. Under
+    isotropic friction the body centroid moves only through them."""
+    params = WormParams(newton_tol=1e-15, n_segments=8, **friction)
+    x0, moments = start_and_moments(params, 12, seed=3)
+    rng = np.random.default_rng(8)
+    lift = np.maximum(rng.uniform(-0.3, 0.9, (12, params.n_nodes)), 1e-3)
+    weights = np.zeros(13)
+    weights[0], weights[12] = -1.0, 1.0
+    value, grad_m, _, _, grad_w = centroid_functional_and_grad(
+        params, x0, moments, weights, lift, friction_grad=True
+    )
+    assert abs(value) > 1e-4
+    h = 1e-7
+    for _ in range(3):
+        dm, dw = rng.standard_normal(moments.shape), rng.standard_normal(lift.shape) * lift
+        plus = centroid_functional_and_grad(params, x0, moments + h * dm, weights, lift + h * dw)
+        minus = centroid_functional_and_grad(params, x0, moments - h * dm, weights, lift - h * dw)
+        exact = (grad_m * dm).sum() + (grad_w * dw).sum()
+        assert abs((plus[0] - minus[0]) / (2 * h) - exact) <= 1e-6 * abs(exact)
+
+
 def test_gradient_is_zero_under_isotropic_friction():
     """The displacement is zero for every sequence of moments, so is its gradient."""
     params = WormParams(n_segments=10, mu_t=0.7, mu_n=0.7)
