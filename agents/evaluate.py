@@ -270,7 +270,7 @@ def main(args) -> dict:
         summary.update(optimum_summary(run_dir, cfg, result["env"], summary))
     first = result["episodes"][0]
     if args.verify:
-        summary.update(verify(first, cfg, summary))
+        summary.update(verify(first, cfg, summary, model, obs_normalizer))
     unit = baseline.units(cfg.env_id)[0]
     written = [run_dir / "eval_track.png", run_dir / "eval_actions.png"]
     plot_track(first, written[0], f"{cfg.env_id}: {first['speed']:.3f} {unit}")
@@ -303,18 +303,25 @@ def optimum_summary(run_dir: Path, cfg: ExperimentConfig, unwrapped, summary: di
     return out
 
 
-def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
+def verify(first: dict, cfg: ExperimentConfig, summary: dict, model, obs_normalizer) -> dict:
     """Replay the first episode's actions with 4x the substeps (and Newton tolerance / 100):
-    the relative change of its displacement, and of the best gait's speed."""
+    the relative change of its displacement, and of the best gait's speed; and run the
+    policy itself, closed loop, in the refined env: the relative change of its displacement
+    (an open-loop replay also tests the gait's stability: a gait that steers by feedback can
+    drift off its course without it, which the closed-loop run tells apart)."""
     fine_kwargs = refined_kwargs(cfg)
     fine = replay(first["actions"], cfg, cfg.seed + 10_000, fine_kwargs)
     change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
+    fine_env = make_env(cfg.env_id, fine_kwargs)
+    closed = run_episode(model, obs_normalizer, fine_env, cfg.seed + 10_000)
+    closed_change = abs(closed["displacement"] - first["displacement"]) / abs(first["displacement"])
     fine_best = baseline.speed_for(
         cfg.env_id, summary["best_gait"], summary["episode_seconds"], fine_kwargs
     )
     best = summary["best_gait_speed"]
     return {
         "verify_relative_change": change,
+        "verify_closed_loop_relative_change": closed_change,
         "verify_best_gait_relative_change": abs(fine_best - best) / best,
     }
 
@@ -348,5 +355,6 @@ def print_summary(summary: dict) -> None:
         print(
             f"  verify      4x substeps (newton_tol/100): displacement changes by "
             f"{100 * change:.3f}% ({verdict}); the best gait's speed by "
-            f"{100 * summary['verify_best_gait_relative_change']:.3f}%"
+            f"{100 * summary['verify_best_gait_relative_change']:.3f}%; the policy run in "
+            f"the refined env by {100 * summary['verify_closed_loop_relative_change']:.3f}%"
         )

@@ -46,6 +46,48 @@ def test_optimal_moments_replayed_through_the_env_move_it_as_far(small_worm):
     assert optimize.speed_of(params, moments) == pytest.approx(env_speed, rel=1e-12, abs=1e-15)
 
 
+LIFTING = {**SMALL, "friction": "isotropic"}
+
+
+def test_lifting_optimum_improves_the_inchworm_within_its_bounds_and_glide_symmetric():
+    """Under isotropic friction only lifting moves the worm: the optimiser, with the
+    multipliers' gradient, speeds the inchworm up; moments within +-max_moment, multipliers
+    within [floor, 1], the second half of the period the first's mirror image."""
+    params, max_moment, _ = optimize.worm_setup("crawl_env/WormLift-v0", LIFTING)
+    floor = optimize.lift_floor("crawl_env/WormLift-v0", LIFTING)
+    assert floor == 1e-3 and optimize.lift_floor("crawl_env/Worm-v0", LIFTING) is None
+    start = optimize.inchworm_start(params, max_moment, 4, floor)
+    before = optimize.speed_of(params, optimize.tile(start, 40), transient=10)
+    result = optimize.optimize_periodic(params, max_moment, 4, start, transient=10, window=30,
+                                        maxiter=30, floor=floor)  # fmt: skip
+    assert before > 0.1 and result["speed"] > 1.05 * before
+    moments, friction = optimize.split_controls(params, result["theta"])
+    assert np.abs(moments).max() <= max_moment
+    assert friction.min() >= floor and friction.max() <= 1.0
+    assert np.array_equal(moments[2:], -moments[:2]) and np.array_equal(friction[2:], friction[:2])
+    assert result["speed"] == pytest.approx(
+        optimize.speed_of(params, optimize.tile(result["theta"], 40), transient=10), rel=1e-12
+    )
+
+
+def test_lifting_controls_replayed_through_the_env_move_it_as_far():
+    """Moments and multipliers as the actions that set them (``min_friction=0``): the
+    optimiser's solver is the lifting env's."""
+    params, max_moment, _ = optimize.worm_setup("crawl_env/WormLift-v0", LIFTING)
+    rng = np.random.default_rng(1)
+    controls = np.hstack([max_moment * rng.uniform(-1, 1, (4, params.n_segments - 1)),
+                          rng.uniform(1e-3, 1.0, (4, params.n_nodes))])  # fmt: skip
+    controls = optimize.tile(controls, 60)
+    env = gym.make("crawl_env/WormLift-v0", reset_noise_scale=0.0, **LIFTING).unwrapped
+    env.reset(seed=0)
+    n = params.n_segments - 1
+    for c in controls:
+        env.step(np.concatenate([c[:n] / max_moment, 2.0 * c[n:] - 1.0]))
+    env_speed = env.centroid[0] / (60 * params.dt)
+    assert abs(env_speed) > 1e-3
+    assert optimize.speed_of(params, controls) == pytest.approx(env_speed, rel=1e-9)
+
+
 def test_episode_optimum_improves_on_its_periodic_start(small_worm):
     params, max_moment, _ = small_worm
     start = optimize.tile(optimize.sine_start(params, max_moment, 4, 2.0 * np.pi), 80)

@@ -53,6 +53,7 @@ def test_eval_command_verifies_solver_accuracy(run_dir, capsys):
     # crawls about 1 L/s, and the refinement must move it by less than 5%
     assert 0.0 <= summary["verify_relative_change"] < float("inf")
     assert summary["verify_best_gait_relative_change"] < 0.05
+    assert 0.0 <= summary["verify_closed_loop_relative_change"] < float("inf")
     assert summary["best_gait"] == {"omega": 31.4, "k": 9.2}  # read from the run dir
     assert (run_dir / "eval_track.png").exists()
     assert (run_dir / "eval_actions.png").stat().st_size > 0
