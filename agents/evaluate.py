@@ -278,6 +278,9 @@ def plot_kymograph(plt, actions: np.ndarray, unwrapped, body: str):
         ax.set_ylabel(f"bands 0-{bands - 1}: contraction; then friction")
         if rows > bands:
             ax.axhline(bands - 0.5, color="k", lw=1)
+    elif rows > unwrapped.params.n_segments - 1:  # lifting: the moments, then the frictions
+        ax.set_ylabel("moment at node i, then friction of node i - n")
+        ax.axhline(unwrapped.params.n_segments - 0.5, color="k", lw=1)
     else:
         ax.set_ylabel("moment at node i (head at top)")
     ax.set_title(f"actions over the last {len(window)} control steps")
@@ -307,15 +310,10 @@ def main(args) -> dict:
     summary["speed_ratio"] = summary["mean_speed"] / summary["best_gait_speed"]
     forward_worm = body_of(cfg.env_id) == "worm" and task_of(cfg.env_id) == "forward"
     if forward_worm and not getattr(args, "no_optimum", False):
-        from agents.optimize import optimum_over
-
-        summary.update(
-            optimum_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"])
-        )
-        summary["optimum_ratio"] = summary["mean_speed"] / summary["optimum_speed"]
+        summary.update(optimum_summary(run_dir, cfg, result["env"], summary))
     first = result["episodes"][0]
     if args.verify:
-        summary.update(verify(first, cfg, summary))
+        summary.update(verify(first, cfg, summary, model, obs_normalizer))
     measure = measure_of(cfg.env_id)
     written = [run_dir / "eval_track.png", run_dir / "eval_actions.png"]
     plot_track(first, written[0], f"{cfg.env_id}: {first['speed']:.3f} {measure.rate_unit}")
@@ -334,14 +332,34 @@ def main(args) -> dict:
     return summary
 
 
-def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
+def optimum_summary(run_dir: Path, cfg: ExperimentConfig, unwrapped, summary: dict) -> dict:
+    """The optimal periodic gait without lifting (``agents.optimize``) over the episode's
+    duration and the policy's share of it; ``lifts``: whether the policy may lift (and so
+    beat it). Under isotropic friction that optimum is 0, by the theorem: not computed."""
+    from agents.optimize import optimum_over
+
+    out = {"lifts": baseline.worm_lifts(cfg.env_id, cfg.env_kwargs)}
+    if unwrapped.params.mu_t == unwrapped.params.mu_n:
+        return {**out, "optimum_gait": None, "optimum_speed": 0.0}
+    out.update(optimum_over(run_dir, cfg.env_id, cfg.env_kwargs, summary["episode_seconds"]))
+    out["optimum_ratio"] = summary["mean_speed"] / out["optimum_speed"]
+    return out
+
+
+def verify(first: dict, cfg: ExperimentConfig, summary: dict, model, obs_normalizer) -> dict:
     """Replay the first episode's actions with 4x the substeps (and Newton tolerance / 100):
     the relative change of its progress (displacement, rotation, distance closed), and of
-    the best gait's speed (for a goal: in the first episode)."""
+    the best gait's speed (for a goal: in the first episode); and run the policy itself,
+    closed loop, in the refined env: the relative change of its progress (an open-loop
+    replay also tests the gait's stability: a gait that steers by feedback can drift off
+    its course without it, which the closed-loop run tells apart)."""
     fine_kwargs = refined_kwargs(cfg)
     seed = cfg.seed + 10_000
     fine = replay(first["actions"], cfg, seed, fine_kwargs)
     change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
+    fine_env = make_env(cfg.env_id, fine_kwargs)
+    closed = run_episode(model, obs_normalizer, fine_env, seed)
+    closed_change = abs(closed["displacement"] - first["displacement"]) / abs(first["displacement"])
     gait, seconds = summary["best_gait"], summary["episode_seconds"]
     fine_best = baseline.speed_for(cfg.env_id, gait, seconds, fine_kwargs, seeds=[seed])
     best = summary["best_gait_speed"]
@@ -349,6 +367,7 @@ def verify(first: dict, cfg: ExperimentConfig, summary: dict) -> dict:
         best = baseline.speed_for(cfg.env_id, gait, seconds, cfg.env_kwargs, seeds=[seed])
     return {
         "verify_relative_change": change,
+        "verify_closed_loop_relative_change": closed_change,
         "verify_best_gait_relative_change": abs(fine_best - best) / best,
     }
 
@@ -377,12 +396,15 @@ def print_summary(summary: dict) -> None:
             f"  centroid    at most {summary['max_centroid_drift']:.3g} L from its start"
             + (" (isotropic friction: it cannot move, this is round-off)" if isotropic else "")
         )
+    without = " without lifting" if summary.get("lifts") else ""
     if "optimum_ratio" in summary:
         print(
             f"  optimum     {summary['optimum_speed']:.4f} {speed_unit} over {seconds} (the "
-            f"optimal periodic gait, period {summary['optimum_gait']['period']} steps): the "
-            f"policy reaches {summary['optimum_ratio']:.1%} of it"
+            f"optimal periodic gait{without}, period {summary['optimum_gait']['period']} "
+            f"steps): the policy reaches {summary['optimum_ratio']:.1%} of it"
         )
+    elif "optimum_speed" in summary:  # isotropic friction
+        print(f"  optimum     0 {speed_unit}{without}: under isotropic friction no moments move it")
     print(f"  solver      {summary['solver_failures']} failed steps (each ends its episode)")
     if "verify_relative_change" in summary:
         change = summary["verify_relative_change"]
@@ -390,7 +412,8 @@ def print_summary(summary: dict) -> None:
         print(
             f"  verify      4x substeps (newton_tol/100): {measure.quantity} changes by "
             f"{100 * change:.3f}% ({verdict}); the best gait's speed by "
-            f"{100 * summary['verify_best_gait_relative_change']:.3f}%"
+            f"{100 * summary['verify_best_gait_relative_change']:.3f}%; the policy run in "
+            f"the refined env by {100 * summary['verify_closed_loop_relative_change']:.3f}%"
         )
 
 

@@ -11,6 +11,8 @@
   none), ``turn_cycle_action``, and the circling wave (the travelling wave plus a constant
   bias moment), ``biased_wave_action``; ``rollout_worm_batch`` runs either, one gait per
   env of a native vector env of the turning or the goal task.
+* The lifting worm's inchworm: grip with the front nodes and bend into an S, grip with the
+  rear nodes and straighten, ``worm_inchworm_action`` and ``rollout_worm_inchworm``.
 
 ``agents.baseline`` searches each family for its best member; the paper's figure scripts
 (``agents.paper``) and the demo run them too.
@@ -43,6 +45,7 @@ def rollout_wave(
     """
     kwargs = {"reset_noise_scale": 0.0, **(env_kwargs or {})}
     kwargs["action_mode"] = "moments"
+    kwargs["friction_control"] = False  # the wave never lifts: every node in full contact
     env = gym.make("crawl_env/Worm-v0", max_episode_steps=None, **kwargs).unwrapped
     env.reset(seed=seed)
     dt = env.params.dt
@@ -141,22 +144,84 @@ def rollout_two_band(
     per env of one native vector env (seed 0 for each, so every gait starts as a single
     ``gym.make`` env with ``reset(seed=0)`` does). Returns ``(num_envs,)``.
     """
-    env = gym.make_vec(
-        "crawl_env/Sheet-v0",
-        num_envs=num_envs,
-        vectorization_mode="vector_entry_point",
-        max_episode_steps=None,
-        **(env_kwargs or {}),
-    )
+
+    def action(step, params, n_actions, period, lag, amp):
+        return two_band_action(step, params.n_bands, period, lag, amp, n_actions)
+
+    gait = (period_steps, phase, amplitude)
+    return batch_returns("crawl_env/Sheet-v0", env_kwargs or {}, num_envs, n_steps, action, *gait)
+
+
+def worm_inchworm_action(
+    step: int, n_segments: int, amplitude: float, grip_nodes: int, bend_steps: int,
+    relax_steps: int,
+) -> np.ndarray:  # fmt: skip
+    """Lifting worm action ``(2 n_segments,)`` (moments, then node frictions) of the
+    open-loop inchworm at control step ``step``.
+
+    For ``bend_steps`` steps the front ``grip_nodes`` nodes grip (friction action +1) and
+    every other node is lifted (-1) while the body bends into an S: moment action
+    ``+amplitude`` at the interior nodes of the front half, ``-amplitude`` at those of the
+    rear half (0 at the middle node), so the tail is pulled towards the anchored head. For
+    the next ``relax_steps`` the rear ``grip_nodes`` nodes grip, the rest are lifted and
+    the moments are released: the body straightens and pushes the head away from the
+    anchored tail. Every other cycle bends the mirror-image S, so that the sideways shifts
+    of the two cancel.
+    """
+    period = bend_steps + relax_steps
+    bending = step % period < bend_steps
+    node = np.arange(n_segments + 1)
+    gripping = node < grip_nodes if bending else node >= n_segments + 1 - grip_nodes
+    moments = np.zeros(n_segments - 1)
+    if bending:
+        mirror = -1.0 if (step // period) % 2 else 1.0
+        moments = mirror * amplitude * np.sign(n_segments / 2 - node[1:-1])
+    return np.concatenate([moments, np.where(gripping, 1.0, -1.0)]).astype(np.float32)
+
+
+def rollout_worm_inchworm(
+    n_steps: int,
+    amplitude,
+    grip_nodes,
+    bend_steps,
+    relax_steps,
+    env_kwargs: dict | None = None,
+    num_envs: int = 1,
+) -> np.ndarray:
+    """Displacement (body lengths) after ``n_steps`` of the worm's inchworm from the
+    straight start, in ``crawl_env/Worm-v0`` with ``friction_control=True``.
+
+    The gait's parameters: scalars or ``(num_envs,)`` arrays, one gait per env of one native
+    vector env (seed 0, ``reset_noise_scale=0`` unless ``env_kwargs`` set it, as
+    ``rollout_wave``). Returns ``(num_envs,)``.
+    """
+    kwargs = {"reset_noise_scale": 0.0, **(env_kwargs or {}), "friction_control": True}
+    kwargs["action_mode"] = "moments"
+
+    def action(step, params, _, amp, grip, bend, relax):
+        return worm_inchworm_action(step, params.n_segments, amp, int(grip), int(bend), int(relax))
+
+    gait = (amplitude, grip_nodes, bend_steps, relax_steps)
+    return batch_returns("crawl_env/Worm-v0", kwargs, num_envs, n_steps, action, *gait)
+
+
+def batch_returns(env_id: str, env_kwargs: dict, num_envs: int, n_steps: int, action,
+                  *parameters) -> np.ndarray:  # fmt: skip
+    """Return of each of ``num_envs`` open-loop gaits, run as one native vector env of
+    ``env_id`` (every env reset with seed 0, no time limit) for ``n_steps`` steps.
+
+    ``parameters``: scalars or ``(num_envs,)`` arrays, broadcast to one tuple per env;
+    ``action(step, params, n_actions, *gait)`` is env ``i``'s action at ``step``, with
+    ``params`` the body's parameters. Returns ``(num_envs,)``.
+    """
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                       max_episode_steps=None, **env_kwargs)  # fmt: skip
     env.reset(seed=[0] * num_envs)
-    n_bands, n_actions = env.unwrapped.core.params.n_bands, env.single_action_space.shape[0]
-    gaits = np.broadcast_arrays(period_steps, phase, amplitude, np.zeros(num_envs))[:3]
+    params, n_actions = env.unwrapped.core.params, env.single_action_space.shape[0]
+    gaits = list(zip(*np.broadcast_arrays(*parameters, np.zeros(num_envs))[:-1], strict=True))
     total = np.zeros(num_envs)
     for step in range(n_steps):
-        actions = [
-            two_band_action(step, n_bands, *gait, n_actions) for gait in zip(*gaits, strict=True)
-        ]
-        total += env.step(np.array(actions))[1]
+        total += env.step(np.array([action(step, params, n_actions, *g) for g in gaits]))[1]
     env.close()
     return total
 

@@ -18,11 +18,12 @@ more for ``sheet_finite_ppo`` (one thread).
 
 Targets: moments mode at least 1.2x the best travelling wave; wave mode at least 0.95x of
 it; the sheet with friction control at least the tuned inchworm (1.0x); the finite-strain
-sheet without lifting at least the best two-band cycle (1.0x); turning (WormTurn-v0, under
-the paper's and under isotropic friction) at least the best open-loop turner (1.0x; the
-rates are in rad/s). The goal task (WormGoal-v0) has no target: its own table gives the
-success rate and the median time to goal over 100 seeded episodes, the policy's next to the
-aimed open-loop wave's.
+sheet without lifting at least the best two-band cycle (1.0x); the lifting worm (paper
+and isotropic friction) at least the best open-loop gait of its families (the wave and
+the worm's inchworm, 1.0x); turning (WormTurn-v0, under the paper's and under isotropic
+friction) at least the best open-loop turner (1.0x; the rates are in rad/s). The goal task
+(WormGoal-v0) has no target: its own table gives the success rate and the median time to
+goal over 100 seeded episodes, the policy's next to the aimed open-loop wave's.
 """
 
 from __future__ import annotations
@@ -37,7 +38,8 @@ from agents.cli import build_parser
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0,
-           "worm_turn_ppo": 1.0, "worm_turn_isotropic_ppo": 1.0}  # fmt: skip
+           "worm_lift_ppo": 1.0, "worm_lift_isotropic_ppo": 1.0, "worm_turn_ppo": 1.0,
+           "worm_turn_isotropic_ppo": 1.0}  # fmt: skip
 GOAL_CONFIGS = {"worm_goal_ppo": 100}  # evaluation episodes
 VERIFY_LIMIT = 0.05
 
