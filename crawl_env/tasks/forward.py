@@ -22,6 +22,22 @@ UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded 
 
 
 @njit(cache=True)
+def _squares(actions, w):
+    """``|a_w|^2``, row ``w`` of ``actions`` summed in order."""
+    squares = 0.0
+    for k in range(actions.shape[1]):
+        squares += actions[w, k] * actions[w, k]
+    return squares
+
+
+@njit(cache=True)
+def _control_cost(actions, weight, out):
+    """``out = -weight |a|^2`` per row of ``actions`` (the steering tasks' cost term)."""
+    for w in range(actions.shape[0]):
+        out[w] = -weight * _squares(actions, w)
+
+
+@njit(cache=True)
 def _forward(centroid, previous, heading, actions, dt, length, max_speed, weight, obs, terms):
     """One pass over the bodies: the task's observation ``obs`` (with a ``heading``: the
     heading and the velocity in its frame, clipped to ``max_speed``; without: the velocity
@@ -45,10 +61,7 @@ def _forward(centroid, previous, heading, actions, dt, length, max_speed, weight
             obs[w, 0] = vx
             obs[w, 1] = (centroid[w, 1] - previous[w, 1]) / (length * dt)
             x_velocity = vx
-        squares = 0.0
-        for k in range(actions.shape[1]):
-            squares += actions[w, k] * actions[w, k]
-        ctrl = -weight * squares
+        ctrl = -weight * _squares(actions, w)
         terms[w, 0] = forward + ctrl
         terms[w, 1] = forward
         terms[w, 2] = ctrl
