@@ -84,7 +84,7 @@ def add_train_parser(subparsers) -> None:
     parser.add_argument(
         "--threads",
         type=int,
-        help="numba and torch threads (and OMP/MKL/NUMBA_NUM_THREADS of subprocesses); "
+        help="numba and torch threads (and OMP/MKL_NUM_THREADS of subprocesses); "
         "default: the config's threads, 0 = all cores",
     )
     parser.add_argument(

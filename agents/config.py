@@ -88,8 +88,8 @@ class ExperimentConfig:
     seed: int = 0
     """Seed for PPO, the envs and evaluation."""
     threads: int = 0
-    """Threads for numba (the batched physics) and torch, also exported as OMP_NUM_THREADS,
-    MKL_NUM_THREADS and NUMBA_NUM_THREADS to the subprocesses a run starts. 0: every core
+    """Threads for numba (the batched physics) and torch, also exported as OMP_NUM_THREADS
+    and MKL_NUM_THREADS to the subprocesses a run starts. 0: every core
     this process may use (fewer if NUMBA_NUM_THREADS is set); ``crawl sweep`` gives each
     trial ``max(1, cores // concurrent trials)``."""
     ppo: PPOConfig = field(default_factory=PPOConfig)

@@ -12,7 +12,11 @@ import os
 import numba
 import torch
 
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
+# Not NUMBA_NUM_THREADS: numba re-reads it at every compilation and refuses a value other
+# than the one its thread pool started with, so exporting it in-process breaks the first
+# kernel compiled inside the block (a fresh cache). Subprocess workers step single envs,
+# whose kernels are serial; numba's threads there are never started.
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def resolve_threads(threads: int) -> int:

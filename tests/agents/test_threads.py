@@ -31,6 +31,22 @@ def test_a_thread_count_applies_to_numba_torch_and_subprocesses_then_is_restored
     assert after == before
 
 
+def test_a_kernel_compiled_inside_the_block_still_compiles():
+    # a fresh numba cache compiles kernels during training: with fewer threads than numba
+    # started with, exporting NUMBA_NUM_THREADS made that compilation raise
+    script = (
+        "import numba\n"
+        "from agents.threads import thread_policy\n"
+        "with thread_policy(1):\n"
+        "    assert numba.njit(lambda x: x + 1)(1) == 2\n"
+        "    assert numba.get_num_threads() == 1\n"
+        "assert numba.get_num_threads() == 2\n"
+    )
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
+    child = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True)
+    assert child.returncode == 0, child.stderr.strip().splitlines()[-1]
+
+
 def test_the_default_is_every_core_numba_may_use():
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     assert resolve_threads(0) == min(cores, numba.config.NUMBA_NUM_THREADS)
