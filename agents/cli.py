@@ -85,7 +85,7 @@ def add_train_parser(subparsers) -> None:
         "--threads",
         type=int,
         help="numba and torch threads (and OMP/MKL_NUM_THREADS of subprocesses); "
-        "default: the config's threads, 0 = all cores",
+        "default: the config's threads (1 unless it says), 0 = all cores",
     )
     parser.add_argument(
         "--no-progress", action="store_true", help="no progress bar and no progress lines"

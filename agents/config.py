@@ -87,11 +87,16 @@ class ExperimentConfig:
     """Deterministic episodes per evaluation."""
     seed: int = 0
     """Seed for PPO, the envs and evaluation."""
-    threads: int = 0
+    threads: int = 1
     """Threads for numba (the batched physics) and torch, also exported as OMP_NUM_THREADS
-    and MKL_NUM_THREADS to the subprocesses a run starts. 0: every core
-    this process may use (fewer if NUMBA_NUM_THREADS is set); ``crawl sweep`` gives each
-    trial ``max(1, cores // concurrent trials)``."""
+    and MKL_NUM_THREADS to the subprocesses a run starts. 0: every core this process may
+    use (fewer if NUMBA_NUM_THREADS is set). The default is 1: with OpenMP's threads
+    sleeping between parallel regions (crawl_env sets ``OMP_WAIT_POLICY=PASSIVE``, so
+    that runs sharing a machine do not spin against each other), waking torch's threads
+    for every small tensor operation of PPO costs more than a second thread gains: a lone
+    run of ``worm_ppo.yaml`` measured about 1.9x faster on one thread than on both cores
+    (``benchmarks/concurrent_runs.py``). ``crawl sweep`` gives each trial
+    ``max(1, cores // concurrent trials)``."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyperparameters."""
 

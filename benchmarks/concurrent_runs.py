@@ -8,7 +8,8 @@ OpenMP wait policy (``PASSIVE``, which crawl_env sets unless the user chose one,
 ``ACTIVE``, OpenMP's spinning default), train ``configs/worm_ppo.yaml`` for ``--timesteps``
 steps once alone, then twice at once, and print each run's training rate (environment
 steps per second of wall-clock, from its ``metrics.json``) and the two runs' combined rate
-as a share of one run alone. Compare the rows as ratios: the machine's load is printed.
+as a share of one run alone. Compare the rows as ratios: the machine's load is printed. A
+short run first fills numba's kernel cache, so that no row pays for compilation.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def main() -> None:
     print("|---:|---|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
+        runs(1, 4096, 0, "PASSIVE", root / "warm-up")  # fills numba's cache: no row compiles
         for threads, policy in ((0, "PASSIVE"), (1, "PASSIVE"), (0, "ACTIVE")):
             (alone,) = runs(1, args.timesteps, threads, policy, root)
             pair = runs(2, args.timesteps, threads, policy, root)
