@@ -31,7 +31,7 @@ def _squares(actions, w):
 
 
 @njit(cache=True)
-def _control_cost(actions, weight, out):
+def control_cost(actions, weight, out):
     """``out = -weight |a|^2`` per row of ``actions`` (the steering tasks' cost term)."""
     for w in range(actions.shape[0]):
         out[w] = -weight * _squares(actions, w)

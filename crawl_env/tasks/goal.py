@@ -20,7 +20,7 @@ from numba import njit
 
 from crawl_env.bodies.buffers import row_taker
 from crawl_env.bodies.keywords import SCALE, Real, check_ranges
-from crawl_env.tasks.forward import FORWARD_RANGES, MAX_SPEED, UNBOUNDED, _control_cost
+from crawl_env.tasks.forward import FORWARD_RANGES, MAX_SPEED, UNBOUNDED, control_cost
 from crawl_env.tasks.frame import BodyAxis, to_body_frame
 
 GOAL_RANGES = {
@@ -141,7 +141,7 @@ class Goal:
                     out=self.reward_progress[rows])  # fmt: skip
         np.less(self.distance[rows], self.goal_radius, out=self.terminated[rows])
         self.reward_goal[rows] = np.where(self.terminated[rows], self.goal_bonus, 0.0)
-        _control_cost(actions, self.ctrl_cost_weight, self.reward_ctrl[rows])
+        control_cost(actions, self.ctrl_cost_weight, self.reward_ctrl[rows])
         self.reward[rows] = self.reward_progress[rows] + self.reward_goal[rows]
         self.reward[rows] += self.reward_ctrl[rows]
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from crawl_env.bodies.buffers import row_taker
 from crawl_env.bodies.keywords import check_ranges
-from crawl_env.tasks.forward import FORWARD_RANGES, MAX_SPEED, _control_cost
+from crawl_env.tasks.forward import FORWARD_RANGES, MAX_SPEED, control_cost
 from crawl_env.tasks.frame import BodyAxis, to_body_frame
 
 TURN_RANGES = dict(FORWARD_RANGES)  # ctrl_cost_weight, as for Forward
@@ -72,7 +72,7 @@ class Turn:
         rotation = self.frame.rotation[rows]
         obs[:, 0] = rotation / p.dt
         obs[:, 1:] = velocity
-        _control_cost(actions, self.ctrl_cost_weight, self.reward_ctrl[rows])
+        control_cost(actions, self.ctrl_cost_weight, self.reward_ctrl[rows])
         np.add(rotation, self.reward_ctrl[rows], out=self.reward[rows])
 
     def info(self, index: int | None = None) -> dict:
