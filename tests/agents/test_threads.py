@@ -1,5 +1,6 @@
 """The thread policy: ``threads`` sets numba's and torch's threads and those of every
-subprocess a run starts, and a lone run defaults to every core it may use."""
+subprocess a run starts (NUMBA_NUM_THREADS aside), and ``threads=0`` is every core a run
+may use; a config's default is 1."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import torch
 import yaml
 
 from agents.cli import main
+from agents.config import ExperimentConfig
 from agents.threads import THREAD_VARIABLES, resolve_threads, thread_policy
 
 
@@ -47,7 +49,8 @@ def test_a_kernel_compiled_inside_the_block_still_compiles():
     assert child.returncode == 0, child.stderr.strip().splitlines()[-1]
 
 
-def test_the_default_is_every_core_numba_may_use():
+def test_zero_is_every_core_numba_may_use_and_a_config_defaults_to_one():
+    assert ExperimentConfig(env_id="crawl_env/Worm-v0").threads == 1
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     assert resolve_threads(0) == min(cores, numba.config.NUMBA_NUM_THREADS)
     assert resolve_threads(5) == 5
