@@ -17,6 +17,8 @@ import yaml
 
 import crawl_env  # noqa: F401  (registers the ids)
 
+EVAL_SEED_OFFSET = 10_000  # evaluation episodes are seeded from seed + this
+
 
 @dataclass
 class PPOConfig:
@@ -99,6 +101,12 @@ class ExperimentConfig:
     ``max(1, cores // concurrent trials)``."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyperparameters."""
+
+    @property
+    def eval_seed(self) -> int:
+        """Seed of the first evaluation episode (``seed + EVAL_SEED_OFFSET``; the next
+        episodes take the next seeds), apart from the training envs' seeds."""
+        return self.seed + EVAL_SEED_OFFSET
 
     def __post_init__(self) -> None:
         if self.env_id not in gym.registry:

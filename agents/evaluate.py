@@ -298,7 +298,7 @@ def write_gif(frames: list[np.ndarray], path: Path, fps: int) -> None:
 def main(args) -> dict:
     """The ``crawl eval`` command; ``args`` from ``agents.cli``."""
     model, obs_normalizer, cfg, run_dir = load_run(Path(args.run))
-    seed = cfg.seed + 10_000
+    seed = cfg.eval_seed
     result = evaluate_policy(model, obs_normalizer, cfg, args.episodes, seed, render=args.video)
     summary = {"env_id": cfg.env_id, "episodes": args.episodes, **result["summary"]}
     seeds = [seed + i for i in range(args.episodes)]
@@ -354,22 +354,25 @@ def verify(first: dict, cfg: ExperimentConfig, summary: dict, model, obs_normali
     replay also tests the gait's stability: a gait that steers by feedback can drift off
     its course without it, which the closed-loop run tells apart)."""
     fine_kwargs = refined_kwargs(cfg)
-    seed = cfg.seed + 10_000
-    fine = replay(first["actions"], cfg, seed, fine_kwargs)
-    change = abs(fine["displacement"] - first["displacement"]) / abs(first["displacement"])
-    fine_env = make_env(cfg.env_id, fine_kwargs)
-    closed = run_episode(model, obs_normalizer, fine_env, seed)
-    closed_change = abs(closed["displacement"] - first["displacement"]) / abs(first["displacement"])
+    seed = cfg.eval_seed
+    progress = first["displacement"]
+    fine = replay(first["actions"], cfg, seed, fine_kwargs)["displacement"]
+    closed = run_episode(model, obs_normalizer, make_env(cfg.env_id, fine_kwargs), seed)
     gait, seconds = summary["best_gait"], summary["episode_seconds"]
     fine_best = baseline.speed_for(cfg.env_id, gait, seconds, fine_kwargs, seeds=[seed])
     best = summary["best_gait_speed"]
     if task_of(cfg.env_id) == "goal":
         best = baseline.speed_for(cfg.env_id, gait, seconds, cfg.env_kwargs, seeds=[seed])
     return {
-        "verify_relative_change": change,
-        "verify_closed_loop_relative_change": closed_change,
-        "verify_best_gait_relative_change": abs(fine_best - best) / best,
+        "verify_relative_change": relative_change(fine, progress),
+        "verify_closed_loop_relative_change": relative_change(closed["displacement"], progress),
+        "verify_best_gait_relative_change": relative_change(fine_best, best),
     }
+
+
+def relative_change(new: float, old: float) -> float:
+    """``|new - old| / |old|``."""
+    return abs(new - old) / abs(old)
 
 
 def print_summary(summary: dict) -> None:

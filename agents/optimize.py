@@ -429,7 +429,7 @@ def policy_actions(run_dir: str | None, seed: int = 0) -> np.ndarray | None:
         return None
     if worm_lifts(cfg.env_id, cfg.env_kwargs):  # no start for gaits in full contact
         return None
-    result = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.seed + 10_000)
+    result = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=cfg.eval_seed)
     return np.clip(np.asarray(result["episodes"][0]["actions"]), -1.0, 1.0)
 
 

@@ -171,7 +171,7 @@ def record_evaluation(model: PPO, cfg: ExperimentConfig, run_dir: Path, wall_clo
     """Evaluate deterministically and append a row to ``run_dir/eval_history.csv``."""
     venv = model.get_env()
     obs_normalizer = venv if isinstance(venv, VecNormalize) else None
-    summary = evaluate_policy(model, obs_normalizer, cfg, cfg.eval_episodes, cfg.seed + 10_000)[
+    summary = evaluate_policy(model, obs_normalizer, cfg, cfg.eval_episodes, cfg.eval_seed)[
         "summary"
     ]
     row = {
@@ -314,7 +314,7 @@ def train(
         written = runfiles.publish(run_dir, checkpoint)
         final = record_evaluation(model, cfg, run_dir, run.wall_clock())
     seconds = final["episode_seconds"]
-    seeds = [cfg.seed + 10_000 + i for i in range(cfg.eval_episodes)]  # record_evaluation's
+    seeds = [cfg.eval_seed + i for i in range(cfg.eval_episodes)]  # record_evaluation's
     best = baseline.best_gait_over(run_dir, cfg.env_id, cfg.env_kwargs, seconds, seeds)
     metrics = {
         **{name: final[name] for name in EVAL_FIELDS[2:]},
