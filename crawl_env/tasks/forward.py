@@ -15,6 +15,7 @@ from numba import njit
 
 from crawl_env.bodies.buffers import row_taker
 from crawl_env.bodies.keywords import SCALE, Real, check_ranges
+from crawl_env.tasks.frame import in_frame
 
 FORWARD_RANGES = {"ctrl_cost_weight": Real(0.0, SCALE)}  # see crawl_env.bodies.keywords
 MAX_SPEED = 100.0  # observed egocentric speed is clipped to this, body lengths per unit time
@@ -53,8 +54,7 @@ def _forward(centroid, previous, heading, actions, dt, length, max_speed, weight
             hy = heading[w, 1]
             obs[w, 0] = hx
             obs[w, 1] = hy
-            obs[w, 2] = min(max(hx * vx + hy * vy, -max_speed), max_speed)
-            obs[w, 3] = min(max(-hy * vx + hx * vy, -max_speed), max_speed)
+            obs[w, 2], obs[w, 3] = in_frame(hx, hy, vx, vy, max_speed)
             x_velocity = forward / dt
         else:
             vx = dx / (length * dt)

@@ -56,6 +56,15 @@ def measure_axis(x, axis, angle, rotation, moving):
 
 
 @njit(cache=True)
+def in_frame(ax, ay, vx, vy, bound):
+    """``(vx, vy)`` in the frame of the unit vector ``(ax, ay)``: along it (forward) and to
+    its left, each clipped to ``[-bound, bound]``."""
+    forward = min(max(ax * vx + ay * vy, -bound), bound)
+    left = min(max(-ay * vx + ax * vy, -bound), bound)
+    return forward, left
+
+
+@njit(cache=True)
 def to_body_frame(vectors, axis, scale, bound, out):
     """``vectors: (N, 2) / scale`` in the frame of ``axis: (N, 2)``, each component clipped
     to ``[-bound, bound]``: ``out[:, 0]`` along the axis (forward), ``out[:, 1]`` to its
@@ -72,8 +81,7 @@ def to_body_frame(vectors, axis, scale, bound, out):
             ay = 0.0
         vx = vectors[w, 0] / scale
         vy = vectors[w, 1] / scale
-        out[w, 0] = min(max(ax * vx + ay * vy, -bound), bound)
-        out[w, 1] = min(max(-ay * vx + ax * vy, -bound), bound)
+        out[w, 0], out[w, 1] = in_frame(ax, ay, vx, vy, bound)
 
 
 class BodyAxis:
