@@ -100,11 +100,12 @@ def test_kill_9_at_random_moments_then_resume_always_resumes_from_the_last_check
     for attempt in range(5):
         sets = runfiles.checkpoint_sets(run_dir)
         expected = sets[0][1]["timesteps"] if sets else 0
+        newest = sets[0][0].name if sets else None  # checkpoint.tmp after a kill between renames
         process = crawl("train", "--resume", str(run_dir), "--no-progress")
         wait_for_line(process, "run dir: ")
         start = process.stdout.readline()
         if sets:
-            assert start == f"resuming {run_dir} from checkpoint/ at {expected} timesteps\n"
+            assert start == f"resuming {run_dir} from {newest}/ at {expected} timesteps\n"
         else:
             assert start == f"{run_dir} has no checkpoint yet: starting it from timestep 0\n"
         resumed_at.append(expected)
