@@ -88,6 +88,7 @@ def implicit_step(
     gather_value: np.ndarray,
     scatter_index: np.ndarray,
     scatter_value: np.ndarray,
+    band_areas: np.ndarray,
     u_old: np.ndarray,
     contraction: np.ndarray,
     friction: np.ndarray,
@@ -110,6 +111,13 @@ def implicit_step(
     ``(n_bands,)``; it is refactored only when a sheet's friction differs, and both are
     updated in place, so they cache the factor across calls and across sheets. ``work``:
     ``(n + p,)`` scratch.
+
+    The rows of ``K`` and the ``F_j`` sum to zero, so the exact solution has ``sum_i w_i
+    (u_new - u_old)_i = 0``; the solve meets it only to the condition of the matrix times
+    round-off (1e-9 L at ``dt = 1e4`` viscous times). ``band_areas`` ``(n_bands, n / 2)``
+    gives the nodal weights ``w_i = sum_j friction_j band_areas[j, i]`` (up to ``mu``), and
+    each sheet's solution is translated onto that balance (``translate_to_balance``), which
+    leaves ``K u_new`` unchanged: the weighted sum is then exact to round-off.
     """
     batch, n = u_old.shape
     n_bands = band_shift.shape[0]
@@ -139,6 +147,26 @@ def implicit_step(
                 scatter_value[i, 0] * work[scatter_index[i, 0]]
                 + scatter_value[i, 1] * work[scatter_index[i, 1]]
             )
+        translate_to_balance(band_areas, friction[s], u_old[s], u_new[s])
+
+
+@numba.njit(cache=True)
+def translate_to_balance(band_areas, friction, u_old, u_new):
+    """Translate ``u_new`` ``(n_dofs,)`` so that ``sum_i w_i (u_new - u_old)_i = 0`` exactly,
+    ``w_i = sum_j friction_j band_areas[j, i]`` (``band_areas: (n_bands, n_nodes)``)."""
+    total, shift_x, shift_y = 0.0, 0.0, 0.0
+    for i in range(band_areas.shape[1]):
+        w = 0.0
+        for b in range(band_areas.shape[0]):
+            w += friction[b] * band_areas[b, i]
+        total += w
+        shift_x += w * (u_new[2 * i] - u_old[2 * i])
+        shift_y += w * (u_new[2 * i + 1] - u_old[2 * i + 1])
+    shift_x /= total
+    shift_y /= total
+    for i in range(band_areas.shape[1]):
+        u_new[2 * i] -= shift_x
+        u_new[2 * i + 1] -= shift_y
 
 
 @numba.njit(cache=True)

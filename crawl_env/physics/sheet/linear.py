@@ -25,7 +25,11 @@ meshed with P1 triangles (see ``crawl_env.physics.sheet.mesh`` for the mesh conv
 - **Centroids.** Positions are ``x = X + u``. The body centroid is the mean of nodal
   positions weighted by lumped area ``A_e / 3``; the contact centroid is weighted by ``w_i``.
   The rows of ``K`` and every ``F_j`` sum to zero, so with friction held fixed the contact
-  centroid does not move, whatever the contraction, to round-off.
+  centroid does not move, whatever the contraction. The solve alone would keep it only to
+  the matrix's condition times round-off (1e-9 L at ``dt = 1e4`` viscous times); each step
+  therefore ends by translating its solution onto ``sum_i w_i (u_new - u_old)_i = 0``
+  (``banded.translate_to_balance``; a translation leaves ``K u`` unchanged), which holds it
+  to round-off at every setting.
 
 Band ``0`` is the one at ``x = 0``: crawling along +x, it is the rear. Displacements ``u`` are
 flat ``(n_dofs,)`` vectors, ``u[2 i]`` and ``u[2 i + 1]`` the x and y
@@ -290,6 +294,7 @@ class Sheet:
             self._gather_value,
             self._scatter_index,
             self._scatter_value,
+            self.band_areas,
             u,
             np.ascontiguousarray(contraction, dtype=np.float64),
             np.maximum(friction, FRICTION_FLOOR, dtype=np.float64),

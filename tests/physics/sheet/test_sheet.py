@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
 import pytest
 import skfem
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from skfem.models.elasticity import linear_elasticity
 
 from crawl_agents.paper.example1 import run_example1
 from crawl_env.physics.sheet.linear import FRICTION_FLOOR, Sheet, SheetParams
 from crawl_env.physics.sheet.mesh import mirror_basis, mirror_nodes
+
+ROUND_OFF = 1e-14  # body lengths: hundreds of steps of float64 rounding (measured: 5e-16)
 
 
 @pytest.fixture(scope="module")
@@ -91,20 +94,32 @@ def test_batched_step_matches_single_steps_and_cached_factors_change_nothing(she
         np.testing.assert_array_equal(batched[i], Sheet(sheet.params).step(u[i], eps[i], m[i]))
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(
-    contractions=st.lists(
-        st.lists(st.floats(0.0, 0.1), min_size=6, max_size=6), min_size=1, max_size=15
-    ),
-    friction=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6),
+    log10_viscous_steps=st.floats(-4.0, 4.0),
+    max_contraction=st.floats(0.0, 0.99),
+    poisson_ratio=st.floats(-0.99, 0.499),
+    seed=st.integers(0, 2**32 - 1),
 )
-def test_contact_centroid_is_still_under_any_contraction(sheet, contractions, friction):
-    m = np.array(friction)
+@example(4.0, 0.5, -0.9, 0)  # issue 19: 3.7e-9 L before the step kept the balance exactly
+@example(2.0, 0.5, -0.9, 0)  # 1.2e-10 L
+@example(math.log10(0.05), 0.5, -0.9, 0)  # the default dt: 7.1e-14 L
+def test_contact_centroid_is_still_at_every_setting(
+    log10_viscous_steps, max_contraction, poisson_ratio, seed
+):
+    """Fixed friction, 200 random contractions: the contact centroid stays put to round-off
+    whatever the step (1e-4 to 1e4 viscous times), the contraction and the Poisson ratio,
+    however ill-conditioned the step's matrix."""
+    params = SheetParams(dt=10.0**log10_viscous_steps, poisson_ratio=poisson_ratio)
+    sheet = Sheet(params)
+    rng = np.random.default_rng(seed)
+    friction = rng.uniform(0.0, 1.0, params.n_bands)
     u = np.zeros(sheet.n_dofs)
-    start = sheet.contact_centroid(u, m)
-    for eps in contractions:
-        u = sheet.step(u, np.array(eps), m)
-    assert np.abs(sheet.contact_centroid(u, m) - start).max() < 1e-12
+    start = sheet.contact_centroid(u, friction)
+    for _ in range(200):
+        u = sheet.step(u, rng.uniform(0.0, max_contraction, params.n_bands), friction)
+    drift = np.abs(sheet.contact_centroid(u, friction) - start).max()
+    assert drift < ROUND_OFF * params.length, drift
 
 
 @pytest.fixture(scope="module")
