@@ -218,11 +218,26 @@ def _height(kind, params, table, qx, qy):
     )
 
 
-@njit(cache=True)
-def _round_chart(kind, params, qx, qy, X, J, H):
-    """The cylinder (axis along ``(cos a, sin a)``, arc-length chart, top at ``q = 0``) and
-    the sphere (stereographic chart from the bottom pole, top at ``q = 0``, centre at
-    ``(0, 0, -R)``)."""
+@njit(cache=True, inline="always")
+def chart_at(kind, params, table, qx, qy, X, J):
+    """``X: (3,)`` and ``J = dX/dq: (3, 2)`` of the chart at ``q``, as ``surface_at`` gives
+    them, without the second derivatives (a few times cheaper on the round charts: for
+    residuals, which need no ``H``)."""
+    if kind == CYLINDER or kind == SPHERE:
+        _round_chart_first_order(kind, params, qx, qy, X, J)
+        return
+    X[0], X[1] = qx, qy
+    J[0, 0], J[0, 1], J[1, 0], J[1, 1] = 1.0, 0.0, 0.0, 1.0
+    if kind == PLANE:
+        X[2], J[2, 0], J[2, 1] = 0.0, 0.0, 0.0
+        return
+    h, hx, hy, _, _, _ = _height(kind, params, table, qx, qy)
+    X[2], J[2, 0], J[2, 1] = h, hx, hy
+
+
+@njit(cache=True, inline="always")
+def _round_chart_first_order(kind, params, qx, qy, X, J):
+    """``X`` and ``J`` of the cylinder and the sphere (see ``_round_chart``)."""
     R = params[0]
     if kind == CYLINDER:
         ex, ey = params[1], params[2]
@@ -231,12 +246,35 @@ def _round_chart(kind, params, qx, qy, X, J, H):
         c, s = math.cos(phi), math.sin(phi)
         # X = along e + R sin(phi) e_perp + (R cos(phi) - R) z, e_perp = (-ey, ex)
         X[0], X[1], X[2] = along * ex - R * s * ey, along * ey + R * s * ex, R * (c - 1.0)
-        # d/d(around) of (R s e_perp + R (c - 1) z) = c e_perp - s z; d2 = -(s e_perp + c z) / R
-        d_along, d_around = (ex, ey), (-ey, ex)
-        for b in range(2):
-            J[0, b] = ex * d_along[b] - c * ey * d_around[b]
-            J[1, b] = ey * d_along[b] + c * ex * d_around[b]
-            J[2, b] = -s * d_around[b]
+        # d/d(around) of (R s e_perp + R (c - 1) z) = c e_perp - s z; d(around)/dq = e_perp
+        J[0, 0], J[0, 1] = ex * ex - c * ey * -ey, ex * ey - c * ey * ex
+        J[1, 0], J[1, 1] = ey * ex + c * ex * -ey, ey * ey + c * ex * ex
+        J[2, 0], J[2, 1] = -s * -ey, -s * ex
+        return
+    # SPHERE: sigma = 1 / (1 + |q|^2 / (4 R^2)); X = (sigma q, 2 R (sigma - 1))
+    rho2 = qx * qx + qy * qy
+    sigma = 1.0 / (1.0 + rho2 / (4.0 * R * R))
+    dsx, dsy = -0.5 * sigma * sigma * qx / (R * R), -0.5 * sigma * sigma * qy / (R * R)
+    X[0], X[1], X[2] = sigma * qx, sigma * qy, 2.0 * R * (sigma - 1.0)
+    J[0, 0], J[0, 1] = dsx * qx + sigma, dsy * qx + 0.0
+    J[1, 0], J[1, 1] = dsx * qy + 0.0, dsy * qy + sigma
+    J[2, 0], J[2, 1] = 2.0 * R * dsx, 2.0 * R * dsy
+
+
+@njit(cache=True)
+def _round_chart(kind, params, qx, qy, X, J, H):
+    """The cylinder (axis along ``(cos a, sin a)``, arc-length chart, top at ``q = 0``) and
+    the sphere (stereographic chart from the bottom pole onto the tangent plane at its top,
+    ``q = 0``, centre at ``(0, 0, -R)``): ``X`` and ``J`` (``_round_chart_first_order``)
+    and ``H``."""
+    _round_chart_first_order(kind, params, qx, qy, X, J)
+    R = params[0]
+    if kind == CYLINDER:
+        ex, ey = params[1], params[2]
+        phi = (-ey * qx + ex * qy) / R
+        c, s = math.cos(phi), math.sin(phi)
+        # d2 of (R s e_perp + R (c - 1) z) along (around) = -(s e_perp + c z) / R
+        d_around = (-ey, ex)
         for b in range(2):
             for g in range(2):
                 w = d_around[b] * d_around[g] / R
@@ -244,16 +282,9 @@ def _round_chart(kind, params, qx, qy, X, J, H):
                 H[1, b, g] = -s * ex * w
                 H[2, b, g] = -c * w
         return
-    # SPHERE: sigma = 1 / (1 + |q|^2 / (4 R^2)); X = (sigma q, 2 R (sigma - 1))
     q = (qx, qy)
-    rho2 = qx * qx + qy * qy
-    sigma = 1.0 / (1.0 + rho2 / (4.0 * R * R))
+    sigma = 1.0 / (1.0 + (qx * qx + qy * qy) / (4.0 * R * R))
     ds = (-0.5 * sigma * sigma * qx / (R * R), -0.5 * sigma * sigma * qy / (R * R))
-    X[0], X[1], X[2] = sigma * qx, sigma * qy, 2.0 * R * (sigma - 1.0)
-    for b in range(2):
-        J[0, b] = ds[b] * qx + (sigma if b == 0 else 0.0)
-        J[1, b] = ds[b] * qy + (sigma if b == 1 else 0.0)
-        J[2, b] = 2.0 * R * ds[b]
     for b in range(2):
         for g in range(2):
             # d2 sigma / dq_b dq_g = (sigma^3 q_b q_g / R^2 - sigma^2 delta_bg) / (2 R^2)
@@ -772,3 +803,38 @@ def as_substrate(value) -> Substrate:
         surface = _part(value.get("surface", Plane()), SURFACES, Surface, "surface")
         return Substrate(friction, surface)
     raise ValueError(f"substrate must be None, a preset name, a dict or a Substrate, got {value!r}")
+
+
+# ----------------------------------------------------------------------------- bodies on charts
+
+
+def placement(surface: Surface, points) -> np.ndarray:
+    """Chart points ``(..., 2)`` where a body's points ``(..., 2)``, relative to its centre
+    laid at ``q = 0``, land on ``surface``: by the exponential map at ``q = 0`` (every point
+    at its distance from the centre, in its direction, along the surface) on the plane, the
+    cylinder (its arc-length chart is that map: ``q = p``) and the sphere; by the planar
+    coordinates (``q = p``, the vertical projection) under a height field."""
+    points = np.asarray(points, dtype=np.float64)
+    if not isinstance(surface, Sphere):
+        return points.copy()
+    rho = np.linalg.norm(points, axis=-1, keepdims=True)
+    radius = surface.radius
+    # |q| = 2 R tan(theta / 2) at the polar angle theta = rho / R from the top
+    scale = np.divide(
+        2.0 * radius * np.tan(rho / (2.0 * radius)), rho, out=np.ones_like(rho), where=rho > 0
+    )
+    return points * scale
+
+
+def chart_translations(surface: Surface) -> np.ndarray:
+    """``(k, 2)`` orthonormal chart directions ``d`` along which ``q -> q + t d`` is an
+    isometry of ``surface`` and the metric has ``G d = d``: there a backward-Euler step in
+    the chart keeps ``sum_i w_i d . q_i`` under fixed isotropic weights to round-off (see
+    the module docstring). Both axes on the plane and the arc-length cylinder, the ridges'
+    direction on a washboard or ratchet, none on terrain or the sphere."""
+    if isinstance(surface, (Plane, Cylinder)):
+        return np.eye(2)
+    if isinstance(surface, (Washboard, Ratchet)):
+        ex, ey = _direction(surface.angle)
+        return np.array([[-ey, ex]])
+    return np.zeros((0, 2))

@@ -18,6 +18,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+AXES = np.eye(2)  # translations along x and y
+
 
 @numba.njit(cache=True, fastmath=True)
 def factor_shifted(
@@ -122,6 +124,7 @@ def implicit_step(
     batch, n = u_old.shape
     n_bands = band_shift.shape[0]
     shift = np.empty(n)
+    weights = np.empty(n // 2)
     for s in range(batch):
         shift[:] = 0.0
         work[:] = 0.0
@@ -147,26 +150,30 @@ def implicit_step(
                 scatter_value[i, 0] * work[scatter_index[i, 0]]
                 + scatter_value[i, 1] * work[scatter_index[i, 1]]
             )
-        translate_to_balance(band_areas, friction[s], u_old[s], u_new[s])
+        for i in range(weights.shape[0]):
+            weights[i] = 0.0
+            for b in range(n_bands):
+                weights[i] += friction[s, b] * band_areas[b, i]
+        translate_to_balance(weights, AXES, u_old[s], u_new[s])
 
 
 @numba.njit(cache=True)
-def translate_to_balance(band_areas, friction, u_old, u_new):
-    """Translate ``u_new`` ``(n_dofs,)`` so that ``sum_i w_i (u_new - u_old)_i = 0`` exactly,
-    ``w_i = sum_j friction_j band_areas[j, i]`` (``band_areas: (n_bands, n_nodes)``)."""
-    total, shift_x, shift_y = 0.0, 0.0, 0.0
-    for i in range(band_areas.shape[1]):
-        w = 0.0
-        for b in range(band_areas.shape[0]):
-            w += friction[b] * band_areas[b, i]
-        total += w
-        shift_x += w * (u_new[2 * i] - u_old[2 * i])
-        shift_y += w * (u_new[2 * i + 1] - u_old[2 * i + 1])
-    shift_x /= total
-    shift_y /= total
-    for i in range(band_areas.shape[1]):
-        u_new[2 * i] -= shift_x
-        u_new[2 * i + 1] -= shift_y
+def translate_to_balance(weights, directions, u_old, u_new):
+    """Translate ``u_new`` ``(n_dofs,)`` along each of the orthonormal ``directions`` ``(k,
+    2)`` so that ``sum_i w_i d . (u_new - u_old)_i = 0`` to round-off, ``weights: (n_dofs /
+    2,)``. With both axes, ``sum_i w_i (u_new - u_old)_i = 0``."""
+    for k in range(directions.shape[0]):
+        dx, dy = directions[k, 0], directions[k, 1]
+        total, shift = 0.0, 0.0
+        for i in range(weights.shape[0]):
+            total += weights[i]
+            shift += weights[i] * (
+                dx * (u_new[2 * i] - u_old[2 * i]) + dy * (u_new[2 * i + 1] - u_old[2 * i + 1])
+            )
+        shift /= total
+        for i in range(weights.shape[0]):
+            u_new[2 * i] -= shift * dx
+            u_new[2 * i + 1] -= shift * dy
 
 
 @numba.njit(cache=True)

@@ -32,15 +32,29 @@ from __future__ import annotations
 
 import numpy as np
 
-from crawl_env.physics.sheet.finite_solver import FAILED, finite_step
+from crawl_env.physics.sheet.finite_solver import FAILED, finite_step, flat_surface
 from crawl_env.physics.sheet.hyper import current_weights, residual, tangent, weighted_centroids
 from crawl_env.physics.sheet.linear import FRICTION_FLOOR, Sheet, SheetParams
 from crawl_env.physics.sheet.mesh import plane_stress_lame
 
 
 def build_sheet(params: SheetParams) -> Sheet:
-    """The sheet of ``params.kinematics``: :class:`Sheet` or :class:`FiniteSheet`."""
-    return FiniteSheet(params) if params.kinematics == "finite" else Sheet(params)
+    """The sheet of ``params``: :class:`Sheet` (linear kinematics), :class:`FiniteSheet`
+    (finite, on flat and uniform ground with current-area friction) or
+    :class:`~crawl_env.physics.sheet.surface.SurfaceSheet` (finite, any other substrate or
+    reference-area friction)."""
+    if params.kinematics != "finite":
+        return Sheet(params)
+    if on_flat_kernels(params):
+        return FiniteSheet(params)
+    from crawl_env.physics.sheet.surface import SurfaceSheet  # it builds on FiniteSheet
+
+    return SurfaceSheet(params)
+
+
+def on_flat_kernels(params: SheetParams) -> bool:
+    """Whether the finite sheet of ``params`` steps on the flat kernels (``sheet.hyper``)."""
+    return params.substrate.is_trivial and params.friction_area == "current"
 
 
 class FiniteSheet(Sheet):
@@ -53,26 +67,32 @@ class FiniteSheet(Sheet):
     """
 
     kinematics = "finite"
+    flat_kernels = True  # steps on sheet.hyper (False: on sheet.membrane)
 
     def __init__(self, params: SheetParams):
+        if self.flat_kernels and not on_flat_kernels(params):
+            raise ValueError(
+                "FiniteSheet is the finite sheet on flat, uniform ground with friction_area="
+                "'current'; use crawl_env.physics.sheet.finite.build_sheet(params)"
+            )
         super().__init__(params)
         mesh = self.mesh
         self.lame = plane_stress_lame(params.youngs_modulus, params.poisson_ratio)
         self._mesh_arrays = (mesh.triangles, mesh.gradients, mesh.areas, mesh.element_band)
-        self._precond = (
-            self._stiffness_band,
-            self._band_shift,
-            self._gather_index,
-            self._gather_value,
-            self._scatter_index,
-            self._scatter_value,
-            params.ny % 2 == 0,  # see Sheet._build_solver: two blocks in the mirror basis
-        )
+        self._precond = self.system.precond  # two blocks in the mirror basis for even ny
         dofs = mesh.element_dofs
         self.bandwidth = int(np.abs(dofs[:, :, None] - dofs[:, None, :]).max())
         tol = params.newton_tol * params.length
-        self._shared = (self._mesh_arrays, self.lame, self._precond, self.bandwidth, params.dt, tol)
-        self._factors = np.zeros((0, *self._stiffness_band.shape))
+        self._shared = (
+            self._mesh_arrays,
+            self.lame,
+            self._precond,
+            self.bandwidth,
+            params.dt,
+            tol,
+            flat_surface(params.n_bands),
+        )
+        self._factors = np.zeros((0, *self.system.stiffness_band.shape))
         self._factor_friction = np.zeros((0, params.n_bands))
         self.last_stats = np.zeros((0, 4), dtype=np.int64)
 
@@ -100,7 +120,7 @@ class FiniteSheet(Sheet):
         u = np.ascontiguousarray(u, dtype=np.float64)
         batch = u.shape[0]
         if self._factors.shape[0] < batch:  # one cached preconditioner factor per sheet
-            self._factors = np.zeros((batch, *self._stiffness_band.shape))
+            self._factors = np.zeros((batch, *self.system.stiffness_band.shape))
             self._factor_friction = np.full((batch, self.params.n_bands), np.nan)
         sx, sy = self.inverse_contraction(np.reshape(contraction, (batch, -1)))
         friction = self.floored_friction(np.reshape(friction, (batch, -1)))
@@ -127,6 +147,10 @@ class FiniteSheet(Sheet):
         if not current_weights(self._mesh_arrays, omega, np.asarray(u, dtype=np.float64), w):
             raise ValueError("u inverts an element: the current area is not positive")
         return w
+
+    def contact_weights(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
+        """Friction weights ``(n_nodes,)`` of one sheet: over the current area."""
+        return self.current_weights(u, friction)
 
     def contact_centroid(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """Current-area friction-weighted centroid ``(..., 2)``; ``friction: (..., n_bands)``."""

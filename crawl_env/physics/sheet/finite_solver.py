@@ -31,6 +31,14 @@ tolerance, not at round-off. Each (sub)step therefore ends by translating the sh
 ``c = -sum_i w_i (u_i - u_old_i) / sum_i w_i``, which changes neither the weights nor the
 internal forces (both translation invariant) and makes ``sum_i w_i(u_new) (u_new - u_old)
 = 0`` hold to round-off: the discrete ``integral mu v dS = 0`` over the current area.
+
+**Two models.** The same iteration steps the flat sheet (``sheet.hyper``) and the membrane
+on a surface (``sheet.membrane``, ``sheet.surface``), chosen by the flag of ``surface`` in
+``shared`` (below). On a surface the translation runs only along the chart directions that
+are isometries of the surface with a unit metric along them (``substrate.chart_translations``:
+both on the plane and the arc-length cylinder, the ridges' direction on a washboard, none on
+the sphere), and the friction field is evaluated at the start of each (sub)step
+(``sheet.fields``).
 """
 
 from __future__ import annotations
@@ -40,14 +48,20 @@ import numpy as np
 
 from crawl_env.physics.kernels import max_abs  # max |v_i| without a temporary, NaN-aware
 from crawl_env.physics.sheet.banded import (
+    AXES,
     back_substitute,
     factor_shifted,
     forward_substitute,
     lu_factor_band,
     lu_solve_band,
     solve_two_blocks,
+    translate_to_balance,
 )
+from crawl_env.physics.sheet.fields import node_multipliers
 from crawl_env.physics.sheet.hyper import current_weights, residual, tangent
+from crawl_env.physics.sheet.membrane import residual as membrane_residual
+from crawl_env.physics.sheet.membrane import tangent as membrane_tangent
+from crawl_env.physics.sheet.membrane import weights as membrane_weights
 
 CHORD_MAX_RATE = 0.5  # a slower contraction of the chord iteration switches to Newton
 MAX_CHORD_ITER = 30
@@ -61,22 +75,39 @@ CHORD, NEWTON, HALVINGS, FAILED = 0, 1, 2, 3
 
 
 @numba.njit(cache=True)
-def _translate_to_balance(mesh, omega, u, u_old, w):
-    """Translate ``u`` so that ``sum_i w_i(u) (u_i - u_old_i) = 0``; False if inverted."""
-    if not current_weights(mesh, omega, u, w):
+def _residual(model, u, u_old, inv_dt, r, w):
+    """``R(u)`` of the model into ``r``, its weights into ``w``; False if inverted."""
+    mesh, material, bands, (membrane, chart, contact, geo, _) = model
+    if membrane:
+        return membrane_residual(mesh, material, bands, chart, contact, u, u_old, inv_dt, r, w, geo)
+    return residual(mesh, material, bands, u, u_old, inv_dt, r, w)
+
+
+@numba.njit(cache=True)
+def _tangent(model, u, u_old, inv_dt, band, p):
+    mesh, material, bands, (membrane, chart, contact, geo, _) = model
+    if membrane:
+        membrane_tangent(mesh, material, bands, chart, contact, u, u_old, inv_dt, band, p, geo)
+    else:
+        tangent(mesh, material, bands, u, u_old, inv_dt, band, p)
+
+
+@numba.njit(cache=True)
+def _weights(model, u, w):
+    """The friction weights of ``u`` into ``w``; False if an element is inverted."""
+    mesh, _, bands, (membrane, chart, contact, geo, _) = model
+    if membrane:
+        return membrane_weights(mesh, bands, chart, contact, u, w, geo)
+    return current_weights(mesh, bands[2], u, w)
+
+
+@numba.njit(cache=True)
+def _translate_to_balance(model, u, u_old, w):
+    """Translate ``u`` along the model's symmetric directions so that ``sum_i w_i(u) d . (u_i
+    - u_old_i) = 0``; False if inverted."""
+    if not _weights(model, u, w):
         return False
-    total = 0.0
-    shift_x = 0.0
-    shift_y = 0.0
-    for i in range(w.shape[0]):
-        total += w[i]
-        shift_x += w[i] * (u[2 * i] - u_old[2 * i])
-        shift_y += w[i] * (u[2 * i + 1] - u_old[2 * i + 1])
-    shift_x /= total
-    shift_y /= total
-    for i in range(w.shape[0]):
-        u[2 * i] -= shift_x
-        u[2 * i + 1] -= shift_y
+    translate_to_balance(w, model[3][4], u_old, u)
     return True
 
 
@@ -112,9 +143,7 @@ def _precondition(precond, friction, factor, factor_friction, r, work, shift, du
 
 
 @numba.njit(cache=True)
-def _chord(
-    mesh, material, bands, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch
-):
+def _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch):
     """Phase 1 from ``u = u_old``; returns the iterations, negative if it gave up.
 
     The plain chord update is ``f = -P^-1 R(u)``; from the second iteration on it is
@@ -126,13 +155,13 @@ def _chord(
     u[:] = u_old
     previous = np.inf
     for it in range(1, MAX_CHORD_ITER + 1):
-        if not residual(mesh, material, bands, u, u_old, 1.0 / dt, r, w):
+        if not _residual(model, u, u_old, 1.0 / dt, r, w):
             return -it
         _precondition(precond, friction, factor, factor_friction, r, work, shift, du)
         norm = max_abs(du)
         if norm <= tol:
             u += du
-            return it if _translate_to_balance(mesh, bands[2], u, u_old, w) else -it
+            return it if _translate_to_balance(model, u, u_old, w) else -it
         if not norm < CHORD_MAX_RATE * previous:
             return -it
         if it == 1:  # no secant yet (and the history buffers hold no values)
@@ -155,15 +184,15 @@ def _chord(
 
 
 @numba.njit(cache=True)
-def _newton(mesh, material, bands, u_old, dt, tol, p, u, scratch, band, pivots):
+def _newton(model, u_old, dt, tol, p, u, scratch, band, pivots):
     """Phase 2 from ``u = u_old``; returns the iterations, negative if it failed."""
     r, w, du, trial = scratch[:4]
     u[:] = u_old
     for it in range(1, MAX_NEWTON_ITER + 1):
-        if not residual(mesh, material, bands, u, u_old, 1.0 / dt, r, w):
+        if not _residual(model, u, u_old, 1.0 / dt, r, w):
             return -it
         band[:] = 0.0
-        tangent(mesh, material, bands, u, u_old, 1.0 / dt, band, p)
+        _tangent(model, u, u_old, 1.0 / dt, band, p)
         if not lu_factor_band(band, p, pivots):
             return -it
         for i in range(du.shape[0]):
@@ -173,7 +202,7 @@ def _newton(mesh, material, bands, u_old, dt, tol, p, u, scratch, band, pivots):
         for _ in range(MAX_LINE_HALVINGS):
             for i in range(u.shape[0]):
                 trial[i] = u[i] + scale * du[i]
-            if current_weights(mesh, bands[2], trial, w):
+            if _weights(model, trial, w):
                 break
             scale *= 0.5
         else:
@@ -183,7 +212,7 @@ def _newton(mesh, material, bands, u_old, dt, tol, p, u, scratch, band, pivots):
         if not np.isfinite(norm):
             return -it
         if norm <= tol:
-            return it if _translate_to_balance(mesh, bands[2], u, u_old, w) else -it
+            return it if _translate_to_balance(model, u, u_old, w) else -it
     return -MAX_NEWTON_ITER
 
 
@@ -202,22 +231,21 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
         np.empty(n),  # f_prev
         np.empty(n),  # step
     )
-    mesh, material, precond, p, dt, tol = shared
-    stats[:] = 0
-    its = _chord(
-        mesh,
-        material,
-        bands,
-        precond,
-        friction,
-        factor,
-        factor_friction,
-        u_old,
-        dt,
-        tol,
-        u,
-        scratch,
+    mesh, material, precond, p, dt, tol, surface = shared
+    membrane, chart, field_spec, reference, directions = surface
+    n_geo = chart[3].shape[0]  # the membrane's nodes; none for the flat sheet
+    field = np.ones(n_geo)  # the friction field at the (sub)step's start
+    geo = (
+        np.empty((n_geo, 3)),
+        np.empty((n_geo, 3, 2)),
+        np.empty((n_geo, 3, 2, 2)),
+        np.empty((n_geo, 3)),
     )
+    model = (mesh, material, bands, (membrane, chart, (field, reference), geo, directions))
+    stats[:] = 0
+    if membrane:
+        node_multipliers(field_spec, chart[3], chart[4], u_old, field)
+    its = _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch)
     stats[CHORD] = abs(its)
     if its > 0:
         return
@@ -228,7 +256,9 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
         stats[HALVINGS] = halvings
         start[:] = u_old
         for _ in range(2**halvings):
-            its = _newton(mesh, material, bands, start, h, tol, p, u, scratch, band, pivots)
+            if membrane:
+                node_multipliers(field_spec, chart[3], chart[4], start, field)
+            its = _newton(model, start, h, tol, p, u, scratch, band, pivots)
             stats[NEWTON] += abs(its)
             if its < 0:
                 break
@@ -272,6 +302,17 @@ def _parallel(
     p,
     dt,
     tol,
+    membrane,
+    surface_kind,
+    surface_params,
+    surface_table,
+    rest,
+    centre,
+    field_kind,
+    field_params,
+    field_table,
+    reference,
+    directions,
     sx,
     sy,
     omega,
@@ -294,19 +335,31 @@ def _parallel(
             scatter_value,
             split,
         )
-        shared = (mesh, (lame_mu, lame_lambda), precond, p, dt, tol)
+        chart = (surface_kind, surface_params, surface_table, rest, centre)
+        field_spec = (field_kind, field_params, field_table)
+        surface = (membrane, chart, field_spec, reference, directions)
+        shared = (mesh, (lame_mu, lame_lambda), precond, p, dt, tol, surface)
         sheets = (sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats)
         _step_row(shared, sheets, s)
+
+
+def flat_surface(n_bands: int) -> tuple:
+    """The ``surface`` entry of ``shared`` for the flat sheet: no membrane, no field."""
+    chart = (0, np.zeros(5), np.zeros((0, 4)), np.zeros((0, 2)), np.zeros(2))
+    return False, chart, (0, np.zeros(4), np.zeros((0, 4))), False, AXES
 
 
 def finite_step(shared: tuple, sheets: tuple) -> None:
     """One backward-Euler step of every sheet of a batch (see the module docstring).
 
-    ``shared = (mesh, material, precond, p, dt, tol)``: ``mesh``, ``material`` as in
-    ``sheet.hyper``; ``precond`` the linear sheet's ``(stiffness_band, band_shift,
-    gather_index, gather_value, scatter_index, scatter_value)`` and whether the mirror basis
-    splits the system in two blocks (even ``ny``); ``p`` the dof half-bandwidth of the
-    tangent; ``dt`` the step; ``tol = newton_tol * length``.
+    ``shared = (mesh, material, precond, p, dt, tol, surface)``: ``mesh``, ``material`` as
+    in ``sheet.hyper`` (or, on a surface, ``sheet.membrane``); ``precond`` the
+    ``sheet.system.BandedSystem.precond`` of the chord iteration; ``p`` the dof
+    half-bandwidth of the tangent; ``dt`` the step; ``tol = newton_tol * length``;
+    ``surface = (membrane, chart, field, reference, directions)``: whether the model is the
+    membrane, its ``chart`` and area flag ``reference`` as ``sheet.membrane`` takes them, the
+    friction ``field`` as ``(kind, params, table)``, and the ``(k, 2)`` orthonormal chart
+    directions of the final translation (``flat_surface()`` for the flat sheet).
 
     ``sheets = (sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats)``,
     each with a leading ``batch`` axis: ``(batch, n_bands)`` the diagonal of ``F_c^-1``,
@@ -319,5 +372,9 @@ def finite_step(shared: tuple, sheets: tuple) -> None:
     if sheets[0].shape[0] < PARALLEL_MIN_BATCH:
         _serial(shared, sheets)
     else:
-        mesh, material, precond, p, dt, tol = shared
-        _parallel(*mesh, *material, *precond, p, dt, tol, *sheets)
+        mesh, material, precond, p, dt, tol, surface = shared
+        membrane, chart, field, reference, directions = surface
+        _parallel(
+            *mesh, *material, *precond, p, dt, tol, membrane, *chart, *field, reference,
+            directions, *sheets,
+        )  # fmt: skip

@@ -30,6 +30,11 @@ meshed with P1 triangles (see ``crawl_env.physics.sheet.mesh`` for the mesh conv
   therefore ends by translating its solution onto ``sum_i w_i (u_new - u_old)_i = 0``
   (``banded.translate_to_balance``; a translation leaves ``K u`` unchanged), which holds it
   to round-off at every setting.
+- **Substrate.** A friction field (``SheetParams.substrate``) multiplies each node's
+  weight by ``m(q)`` where it is at the start of the step (``sheet.fields`` says why there);
+  the weights then lose the mirror symmetry, and the step factors ``W/dt + K`` anew in the
+  natural basis each time. The balance ``sum_i w_i (u_new - u_old)_i = 0`` with those
+  weights stays exact to round-off. Curved surfaces need finite kinematics.
 
 Band ``0`` is the one at ``x = 0``: crawling along +x, it is the rear. Displacements ``u`` are
 flat ``(n_dofs,)`` vectors, ``u[2 i]`` and ``u[2 i + 1]`` the x and y
@@ -38,42 +43,21 @@ displacement of node ``i``; batched functions take a leading ``batch`` axis.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numba
 import numpy as np
-import scipy.sparse as sp
 
-from crawl_env.physics.checks import check_int, check_positive, check_real
 from crawl_env.physics.sheet.banded import implicit_step
+from crawl_env.physics.sheet.fields import field_step
 from crawl_env.physics.sheet.mesh import (
     band_contraction_forces,
     band_node_areas,
-    mirror_basis,
     mirror_nodes,
     plane_stress_elasticity,
     stiffness_matrix,
     structured_mesh,
 )
-
-FRICTION_FLOOR = 1e-3  # smallest friction multiplier the solver uses, relative to mu
-KINEMATICS = ("linear", "finite")  # small strain (this module) or finite strain (sheet_finite)
-CONTRACTIONS = ("isotropic", "isochoric")  # F_c = (1 - eps) I or diag(1 - eps, 1 / (1 - eps))
-FINITE_MAX_CONTRACTION = 0.5  # the finite-strain solver is tested up to here (bang-bang, lifted)
-
-
-def _two_per_row(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
-    """Columns ``(n, 2)`` and values ``(n, 2)`` of a sparse matrix with <= 2 entries a row."""
-    matrix = matrix.tocsr()
-    matrix.sort_indices()
-    counts = np.diff(matrix.indptr)
-    columns = np.zeros((matrix.shape[0], 2), dtype=np.int64)
-    values = np.zeros((matrix.shape[0], 2))
-    slot = np.arange(matrix.nnz) - np.repeat(matrix.indptr[:-1], counts)
-    rows = np.repeat(np.arange(matrix.shape[0]), counts)
-    columns[rows, slot] = matrix.indices
-    values[rows, slot] = matrix.data
-    return columns, values
+from crawl_env.physics.sheet.params import FRICTION_FLOOR, SheetParams
+from crawl_env.physics.sheet.system import banded_system
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -101,84 +85,6 @@ def measure_rows(operator, offset, band_area, u, friction, out):
     out[rows + 1] /= weight
 
 
-@dataclass(frozen=True)
-class SheetParams:
-    """Parameters of the sheet; every field is checked on construction.
-
-    Attributes:
-        nx, ny: cells along x and y (``>= 1``).
-        n_bands: vertical bands of equal width, ``1 <= n_bands <= nx``.
-        length: side ``L`` of the square reference sheet.
-        youngs_modulus: ``E > 0`` (force per length, unit thickness).
-        poisson_ratio: ``nu`` in ``(-1, 0.5)``.
-        mu: friction per unit area and unit velocity of a band in full contact, ``> 0``.
-        dt: time step, ``> 0``; the viscous time is ``mu L^2 / E``.
-        max_contraction: eigenstrain of a fully contracted band, in ``[0, 1)`` (``[0, 0.5]``
-            with finite kinematics).
-        min_friction: friction multiplier of a fully lifted band, in ``[0, 1]`` (the solver
-            still floors it at ``FRICTION_FLOOR``).
-        kinematics: ``"linear"`` (small strain, :class:`Sheet`) or ``"finite"`` (neo-Hookean,
-            friction over the current area, :class:`~crawl_env.physics.sheet.finite.FiniteSheet`).
-        contraction: ``"isotropic"`` or, with finite kinematics only, ``"isochoric"``
-            (area-preserving, shortening along x).
-        newton_tol: finite kinematics only: the Newton iteration stops once its estimated
-            position error is below ``newton_tol * length`` (in ``[1e-15, 1e-3]``).
-    """
-
-    nx: int = 12
-    ny: int = 12
-    n_bands: int = 6
-    length: float = 1.0
-    youngs_modulus: float = 1.0
-    poisson_ratio: float = 0.3
-    mu: float = 1.0
-    dt: float = 0.05
-    max_contraction: float = 0.1
-    min_friction: float = 0.0
-    kinematics: str = "linear"
-    contraction: str = "isotropic"
-    newton_tol: float = 1e-8
-
-    def __post_init__(self) -> None:
-        check_int("nx", self.nx, 1)
-        check_int("ny", self.ny, 1)
-        check_int("n_bands", self.n_bands, 1, self.nx)
-        check_positive("length", self.length)
-        check_positive("youngs_modulus", self.youngs_modulus)
-        check_real(
-            "poisson_ratio", self.poisson_ratio, low=-1.0, high=0.5, low_open=True, high_open=True
-        )
-        check_positive("mu", self.mu)
-        check_positive("dt", self.dt)
-        check_real("max_contraction", self.max_contraction, low=0.0, high=1.0, high_open=True)
-        check_real("min_friction", self.min_friction, low=0.0, high=1.0)
-        for name, choices in (("kinematics", KINEMATICS), ("contraction", CONTRACTIONS)):
-            if getattr(self, name) not in choices:
-                raise ValueError(f"{name} must be one of {choices}, got {getattr(self, name)!r}")
-        if self.contraction == "isochoric" and self.kinematics != "finite":
-            raise ValueError("contraction='isochoric' needs kinematics='finite'")
-        if self.kinematics == "finite" and self.max_contraction > FINITE_MAX_CONTRACTION:
-            raise ValueError(
-                f"max_contraction must be in [0, {FINITE_MAX_CONTRACTION}] with kinematics="
-                f"'finite' (the solver's tested range), got {self.max_contraction}"
-            )
-        check_real("newton_tol", self.newton_tol, low=1e-15, high=1e-3)
-
-    @property
-    def viscous_time(self) -> float:
-        """``mu L^2 / E``, the time scale of viscous relaxation of the whole sheet."""
-        return self.mu * self.length**2 / self.youngs_modulus
-
-    @property
-    def band_width(self) -> float:
-        return self.length / self.n_bands
-
-    @property
-    def band_centers(self) -> np.ndarray:
-        """``(n_bands,)`` x coordinate of each band's centre line."""
-        return (np.arange(self.n_bands) + 0.5) * self.band_width
-
-
 class Sheet:
     """The assembled sheet: mesh, stiffness, band operators, and the implicit step.
 
@@ -197,7 +103,9 @@ class Sheet:
             )
         self.params = params
         p = params
-        self.mesh = structured_mesh(p.nx, p.ny, p.length, p.n_bands)
+        self.mesh = structured_mesh(p.nx, p.ny, p.length, p.n_bands, p.diagonals)
+        self.rest_positions = self.mesh.nodes  # (n_nodes, 2): positions are rest + u
+        self.surface = p.substrate.surface
         self.elasticity = plane_stress_elasticity(p.youngs_modulus, p.poisson_ratio)
         self.stiffness = stiffness_matrix(self.mesh, self.elasticity)
         self.band_forces = band_contraction_forces(self.mesh, self.elasticity, p.n_bands)
@@ -209,31 +117,21 @@ class Sheet:
         self._build_measure()
 
     def _build_solver(self) -> None:
-        """Operators of the step in the mirror-parity basis ``q = Q^T u`` (``mirror_basis``).
-
-        There ``K`` and ``W`` are block diagonal (symmetric and antisymmetric fields), so one
-        banded Cholesky of half the bandwidth serves both blocks. Entries coupling the blocks
-        are round-off (``|.| < 1e-14 |K|``) and are dropped.
-        """
+        """The step's operators in the mirror-parity basis (``sheet.system``): there ``K`` and
+        ``W`` are block diagonal (symmetric and antisymmetric fields), so one banded Cholesky
+        of half the bandwidth serves both blocks. Entries coupling the blocks are round-off
+        (``|.| < 1e-14 |K|``) and are dropped."""
         p = self.params
-        basis = mirror_basis(p.nx, p.ny)
-        reduced = (basis.T @ self.stiffness @ basis).tocoo()
-        n_symmetric = self.n_dofs // 2 if p.ny % 2 == 0 else self.n_dofs
-        same_block = (reduced.row < n_symmetric) == (reduced.col < n_symmetric)
-        lower = same_block & (reduced.row >= reduced.col)
-        rows, cols, vals = reduced.row[lower], reduced.col[lower], reduced.data[lower]
-        half_bandwidth = int((rows - cols).max())
-        self._stiffness_band = np.zeros((self.n_dofs + half_bandwidth, half_bandwidth + 1))
-        np.add.at(self._stiffness_band, (cols, rows - cols), vals)
-        # W is mirror-symmetric and diagonal, so Q^T W Q is diagonal with entries (Q*Q)^T w.
-        shift = np.repeat(p.mu * self.band_areas / p.dt, 2, axis=1)  # (n_bands, n_dofs)
-        self._band_shift = np.ascontiguousarray((basis.multiply(basis).T @ shift.T).T)
-        self._band_forces = np.ascontiguousarray((basis.T @ self.band_forces.T).T)
-        self._gather_index, self._gather_value = _two_per_row(basis.T.tocsr())  # q = Q^T u
-        self._scatter_index, self._scatter_value = _two_per_row(basis)  # u = Q q
-        self._factor = np.zeros_like(self._stiffness_band)
+        shifts = np.repeat(p.mu * self.band_areas / p.dt, 2, axis=1)  # (n_bands, n_dofs)
+        self.system = banded_system(self.stiffness, shifts, p.nx, p.ny)
+        self._band_forces = self.system.transform(self.band_forces)
+        self._factor = np.zeros_like(self.system.stiffness_band)
         self._factor_friction = np.full(p.n_bands, np.nan)
-        self._work = np.zeros(self.n_dofs + half_bandwidth)
+        self._work = np.zeros(self.system.stiffness_band.shape[0])
+        self._field = p.substrate.friction.packed()
+        if not p.substrate.friction.is_uniform:  # the weights lose the mirror symmetry
+            natural = banded_system(self.stiffness, shifts, p.nx, p.ny, mirror=False)
+            self._field_system = (natural.stiffness_band, self.band_forces, self.band_areas)
 
     def _build_measure(self) -> None:
         """``measure_operator`` and ``measure_offset``: rows of band strains, body centroid,
@@ -256,15 +154,27 @@ class Sheet:
     @property
     def reference_positions(self) -> np.ndarray:
         """``(n_nodes, 2)`` nodal positions of the undeformed sheet."""
-        return self.mesh.nodes
+        return self.rest_positions
 
     def floored_friction(self, friction: np.ndarray) -> np.ndarray:
         """Multipliers ``(..., n_bands)`` raised to ``FRICTION_FLOOR``, as the solver uses them."""
         return np.maximum(friction, FRICTION_FLOOR, dtype=np.float64)
 
     def friction_weights(self, friction: np.ndarray) -> np.ndarray:
-        """Nodal friction weights ``w_i`` ``(..., n_nodes)`` of multipliers ``(..., n_bands)``."""
+        """Nodal friction weights ``w_i`` ``(..., n_nodes)`` of multipliers ``(..., n_bands)``
+        on uniform ground (without the substrate's friction field)."""
         return self.params.mu * self.floored_friction(friction) @ self.band_areas
+
+    def field_multipliers(self, u: np.ndarray) -> np.ndarray:
+        """The substrate's friction field ``m(q_i)`` ``(..., n_nodes)`` where the nodes of
+        ``u`` ``(..., n_dofs)`` are (``sheet.fields``)."""
+        chart = self.positions(u) - np.array(self.params.centre)
+        return self.params.substrate.friction.evaluate(chart)[0]
+
+    def contact_weights(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
+        """Friction weights ``(..., n_nodes)`` of the sheets ``u`` ``(..., n_dofs)`` with band
+        multipliers ``friction`` ``(..., n_bands)``: those a step from ``u`` uses."""
+        return self.friction_weights(friction) * self.field_multipliers(u)
 
     def step(self, u: np.ndarray, contraction: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """``u_new`` ``(n_dofs,)`` after one step from ``u`` ``(n_dofs,)``.
@@ -286,14 +196,27 @@ class Sheet:
         """
         u = np.ascontiguousarray(u, dtype=np.float64)
         u_new = np.empty_like(u)
+        if not self.params.substrate.friction.is_uniform:
+            field_step(
+                self._field_system,
+                self._field,
+                self.rest_positions,
+                np.array(self.params.centre),
+                self.params.mu / self.params.dt,
+                u,
+                np.ascontiguousarray(contraction, dtype=np.float64),
+                self.floored_friction(friction),
+                u_new,
+            )
+            return u_new
         implicit_step(
-            self._stiffness_band,
-            self._band_shift,
+            self.system.stiffness_band,
+            self.system.band_shift,
             self._band_forces,
-            self._gather_index,
-            self._gather_value,
-            self._scatter_index,
-            self._scatter_value,
+            self.system.gather_index,
+            self.system.gather_value,
+            self.system.scatter_index,
+            self.system.scatter_value,
             self.band_areas,
             u,
             np.ascontiguousarray(contraction, dtype=np.float64),
@@ -315,7 +238,22 @@ class Sheet:
 
     def positions(self, u: np.ndarray) -> np.ndarray:
         """Nodal positions ``(..., n_nodes, 2)`` of displacements ``(..., n_dofs)``."""
-        return self.mesh.nodes + np.reshape(u, (*np.shape(u)[:-1], -1, 2))
+        return self.rest_positions + np.reshape(u, (*np.shape(u)[:-1], -1, 2))
+
+    def surface_positions(self, u: np.ndarray) -> np.ndarray:
+        """3-D positions ``(..., n_nodes, 3)`` of the nodes, in the sheet's frame (the
+        substrate's origin at ``(L/2, L/2, 0)``): ``(x, y, 0)`` on the plane."""
+        centre = np.array(self.params.centre)
+        X = self.surface.evaluate(self.positions(u) - centre)[0]
+        X[..., :2] += centre
+        return X
+
+    def surface_centroid(self, u: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
+        """Weighted mean ``(..., 3)`` of ``surface_positions(u)``, by default with the nodes'
+        rest areas (the centre of mass)."""
+        w = self.node_areas if weights is None else np.asarray(weights)
+        X = self.surface_positions(u)
+        return np.einsum("...i,...ik->...k", w, X) / np.sum(w, axis=-1)[..., None]
 
     @property
     def band_area(self) -> np.ndarray:
@@ -343,6 +281,10 @@ class Sheet:
 
     def contact_centroid(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """Friction-weighted centroid ``(..., 2)``; ``friction``: ``(..., n_bands)``."""
+        if not self.params.substrate.friction.is_uniform:
+            weights = self.contact_weights(u, friction)
+            moments = np.einsum("...i,...ik->...k", weights, self.positions(u))
+            return moments / weights.sum(axis=-1)[..., None]
         m = self.floored_friction(friction)
         moments = self.band_moments(u)
         return np.einsum("...j,...jk->...k", m, moments) / (m @ self.band_area)[..., None]
@@ -366,7 +308,10 @@ class Sheet:
             np.asarray(friction, dtype=np.float64),
             out,
         )
-        return out[: 2 * n_bands], out[2 * n_bands : 2 * n_bands + 2], out[-2:]
+        contact = out[-2:]
+        if not self.params.substrate.friction.is_uniform:  # measure_rows weighs by band
+            contact = self.contact_centroid(u, friction)
+        return out[: 2 * n_bands], out[2 * n_bands : 2 * n_bands + 2], contact
 
     def band_strain_operator(self) -> np.ndarray:
         """``(2 n_bands, n_dofs)`` map from ``u`` to band-mean strains.

@@ -8,8 +8,12 @@ Conventions, fixed once here:
 - Each cell with corners ``a = (i, j)``, ``b = (i+1, j)``, ``c = (i+1, j+1)``, ``d = (i, j+1)``
   is split into two counter-clockwise triangles: along the diagonal ``b-d``, giving
   ``(a, b, d)`` and ``(b, c, d)``, in the lower half (``j < ny / 2``), and along ``a-c``,
-  giving ``(a, b, c)`` and ``(a, c, d)``, in the upper half. For even ``ny`` the mesh is
-  thus its own mirror image about ``y = L / 2``, which the solver exploits (``mirror_basis``).
+  giving ``(a, b, c)`` and ``(a, c, d)``, in the upper half (``diagonals="halves"``, the
+  default). For even ``ny`` the mesh is thus its own mirror image about ``y = L / 2``, which
+  the solver exploits (``mirror_basis``). With ``diagonals="quadrants"`` the right half
+  (``i >= nx / 2``) takes the other diagonal of each cell: for even ``nx`` and ``ny`` the
+  mesh is then also its own mirror image about ``x = L / 2`` (so that a mirrored experiment
+  is exactly the mirror image of the original).
 - Plane stress, unit thickness, small strain, Voigt order ``(eps_xx, eps_yy, gamma_xy)`` with
   the engineering shear strain ``gamma_xy = 2 eps_xy``.
 - Band ``j`` (``j = 0..n_bands-1``, counted from x = 0) holds the elements whose centroid has
@@ -60,27 +64,42 @@ class SheetMesh:
         return np.stack([2 * self.triangles, 2 * self.triangles + 1], axis=-1).reshape(-1, 6)
 
 
-def structured_mesh(nx: int, ny: int, length: float, n_bands: int) -> SheetMesh:
+DIAGONALS = ("halves", "quadrants")  # how cells are split (see the module docstring)
+
+
+def structured_mesh(
+    nx: int, ny: int, length: float, n_bands: int, diagonals: str = "halves"
+) -> SheetMesh:
     """The ``nx x ny`` cell mesh of ``[0, length]^2`` with its elements sorted into bands."""
     ii, jj = np.meshgrid(np.arange(nx + 1), np.arange(ny + 1), indexing="ij")
     nodes = np.stack([ii.ravel() * length / nx, jj.ravel() * length / ny], axis=1)
     ci, cj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     a = (ci * (ny + 1) + cj).ravel()
     b, c, d = a + (ny + 1), a + (ny + 2), a + 1
-    lower = (2 * cj.ravel() < ny)[:, None]
-    first = np.where(lower, np.stack([a, b, d], 1), np.stack([a, b, c], 1))
-    second = np.where(lower, np.stack([b, c, d], 1), np.stack([a, c, d], 1))
+    along_bd = 2 * cj.ravel() < ny  # the lower half
+    if diagonals == "quadrants":
+        along_bd = along_bd == (2 * ci.ravel() < nx)  # and the mirror image on the right
+    along_bd = along_bd[:, None]
+    first = np.where(along_bd, np.stack([a, b, d], 1), np.stack([a, b, c], 1))
+    second = np.where(along_bd, np.stack([b, c, d], 1), np.stack([a, c, d], 1))
     triangles = np.concatenate([first, second])
     corners = nodes[triangles]  # (n_elements, 3, 2)
+    gradients, areas = triangle_gradients(corners)
+    centroid_x = corners[:, :, 0].mean(axis=1)
+    element_band = np.minimum((centroid_x * n_bands / length).astype(np.int64), n_bands - 1)
+    return SheetMesh(nodes, triangles, areas, gradients, element_band)
+
+
+def triangle_gradients(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Shape-function gradients ``dN_a/dX`` ``(n_elements, 3, 2)`` and areas
+    ``(n_elements,)`` of counter-clockwise triangles ``corners: (n_elements, 3, 2)``."""
     edge1, edge2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
     twice_area = edge1[:, 0] * edge2[:, 1] - edge1[:, 1] * edge2[:, 0]
     # dN_a/dx = (y_b - y_c) / 2A, dN_a/dy = (x_c - x_b) / 2A for (a, b, c) cyclic.
     nxt, prv = corners[:, [1, 2, 0]], corners[:, [2, 0, 1]]
     gradients = np.stack([nxt[..., 1] - prv[..., 1], prv[..., 0] - nxt[..., 0]], axis=-1)
     gradients /= twice_area[:, None, None]
-    centroid_x = corners[:, :, 0].mean(axis=1)
-    element_band = np.minimum((centroid_x * n_bands / length).astype(np.int64), n_bands - 1)
-    return SheetMesh(nodes, triangles, 0.5 * twice_area, gradients, element_band)
+    return gradients, 0.5 * twice_area
 
 
 def strain_operators(mesh: SheetMesh) -> np.ndarray:
