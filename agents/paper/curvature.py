@@ -23,7 +23,10 @@ the sphere, the arc its centre of mass turns through about the centre).
   nodes from their weighted centroid): second order in the amplitude (the area the cycle
   encloses), zero for a reciprocal cycle in the quasi-static limit.
 - **Current-area friction** adds the flat sheet's area-change mechanism; isochoric
-  contraction and ``poisson_ratio -> 0.5`` take it away again (``crawl_agents.paper.theory``).
+  contraction and ``poisson_ratio -> 0.5`` take most of it away again
+  (``crawl_agents.paper.theory``). ``K M`` with current weights (the general ``M`` of
+  :func:`shape_moment`) still takes the flat sheet's shape for the curved one's, which no
+  longer suffices: the flat ``d`` now depends on the shape, and the sphere changes it.
 - **A friction gradient** on flat ground moves even the linear sheet; the mirror image of
   field and cycle moves it back exactly.
 """
@@ -142,26 +145,33 @@ def cycle_displacement(cycle: SurfaceCycle) -> float:
 
 
 def shape_moment(sheet, track: np.ndarray) -> float:
-    """``M = (1 / W) closed-integral sum_i w_i b_i^2 da_i`` over a flat sheet's states ``track``
-    ``(steps + 1, n_dofs)`` under fixed weights ``w_i`` (its rest areas; ``W = sum_i w_i``),
-    ``(a_i, b_i)`` the nodes' positions from their weighted centroid (which fixed weights
-    hold still); the trapezoidal rule over the steps."""
+    """``M`` of a flat sheet's states ``track`` ``(steps + 1, n_dofs)`` over a cycle:
+    ``(1 / W) closed-integral sum_i w_i (b_i^2 dc + (b_i^2 - a_i^2) da_i / 2 - a_i b_i
+    db_i)``, ``w_i`` the contact weights (``W`` their sum), ``(a_i, b_i)`` the nodes'
+    positions from the weighted centroid ``c`` (its x component ``c``); midpoint values over
+    each step. Under fixed weights ``c`` is still and ``M = (1 / W) closed-integral sum_i
+    w_i b_i^2 da_i``."""
     x = sheet.positions(track)  # (steps + 1, n_nodes, 2)
-    w = sheet.node_areas
-    relative = x - (w @ x[0]) / w.sum()
-    a, b = relative[..., 0], relative[..., 1]
-    b_squared = 0.5 * (b[1:] ** 2 + b[:-1] ** 2)
-    return float(np.sum(w * b_squared * np.diff(a, axis=0)) / w.sum())
+    w = np.array([sheet.contact_weights(u, np.ones(2)) for u in track])
+    centroid = np.einsum("ti,tik->tk", w, x) / w.sum(axis=1)[:, None]
+    relative = x - centroid[:, None, :]
+    mid_w, mid = 0.5 * (w[1:] + w[:-1]), 0.5 * (relative[1:] + relative[:-1])
+    a, b = mid[..., 0], mid[..., 1]
+    da, db = np.diff(relative[..., 0], axis=0), np.diff(relative[..., 1], axis=0)
+    dc = np.diff(centroid[:, 0])[:, None]
+    integrand = b * b * dc + 0.5 * (b * b - a * a) * da - a * b * db
+    return float(np.sum(np.sum(mid_w * integrand, axis=1) / mid_w.sum(axis=1)))
 
 
 def curvature_prediction(cycle: SurfaceCycle) -> float:
-    """The displacement per cycle the curvature predicts for ``cycle`` under fixed weights,
-    to leading order in ``L / R``: ``K M``, ``K = 1 / R^2`` the Gaussian curvature and ``M``
-    the :func:`shape_moment` of the same cycle on the plane (0 on the plane and the
-    cylinder, whose ``K`` is 0)."""
+    """The displacement per cycle the curvature adds to that on the plane, to leading order
+    in ``L / R``: ``K M``, ``K = 1 / R^2`` the Gaussian curvature and ``M`` the
+    :func:`shape_moment` of the same cycle on the plane, same friction area (0 on the plane
+    and the cylinder, whose ``K`` is 0). It takes the flat sheet's shape for the curved one's:
+    exact to leading order under fixed weights, whose flat ``d`` is zero for any shape."""
     if cycle.surface != "sphere":
         return 0.0
-    flat = dataclasses.replace(cycle, surface="plane", friction_area="reference")
+    flat = dataclasses.replace(cycle, surface="plane")
     return shape_moment(*last_cycle(flat)) / cycle.radius**2
 
 
@@ -261,6 +271,8 @@ def mechanism_sweep(base: SurfaceCycle, poisson_ratios) -> list[dict]:
             cycle = dataclasses.replace(base, contraction=contraction, poisson_ratio=nu)
             row = {"sweep": "mechanisms", "x": nu, "contraction": contraction}
             row["prediction"] = curvature_prediction(cycle)
+            current = dataclasses.replace(cycle, friction_area="current")
+            row["prediction_current"] = curvature_prediction(current)
             for surface in ("plane", "sphere"):
                 for area in ("reference", "current"):
                     changed = dataclasses.replace(cycle, surface=surface, friction_area=area)
@@ -394,12 +406,13 @@ def tables(rows: list[dict]) -> str:
     _table(
         out,
         "Curvature and area change, alone and together (R = 2, e = 0.1, T = 8):",
-        ["contraction", "nu", "plane, fixed", "plane, current", "sphere, fixed",
-         "sphere, current", "sphere - plane, current", "K M"],
+        ["contraction", "nu", "plane, fixed", "sphere, fixed", "K M, fixed", "plane, current",
+         "sphere, current", "sphere - plane, current", "K M, current"],
         [
             f"| {r['contraction']} | {r['x']:g} | {_g(r['plane_reference'])} | "
-            f"{_g(r['plane_current'])} | {_g(r['sphere_reference'])} | {_g(r['sphere_current'])}"
-            f" | {_g(r['sphere_current'] - r['plane_current'])} | {_g(r['prediction'])} |"
+            f"{_g(r['sphere_reference'])} | {_g(r['prediction'])} | {_g(r['plane_current'])} | "
+            f"{_g(r['sphere_current'])} | {_g(r['sphere_current'] - r['plane_current'])} | "
+            f"{_g(r['prediction_current'])} |"
             for r in select(rows, "mechanisms")
         ],
     )  # fmt: skip
@@ -477,17 +490,17 @@ def plot(rows: list[dict], path: Path) -> None:
     ax[0, 2].set(xlabel="period T", ylabel="|d| per cycle / L", title="sphere R = 2, fixed")
     mechanisms = select(rows, "mechanisms")
     labels = [f"{r['contraction'][:5]}\nnu={r['x']:g}" for r in mechanisms]
-    width = 0.2
-    for j, (key, label) in enumerate(
-        (
-            ("plane_current", "plane, current"),
-            ("sphere_reference", "sphere, fixed"),
-            ("sphere_current", "sphere, current"),
-            ("prediction", "K M"),
-        )
-    ):
-        x = np.arange(len(mechanisms)) + (j - 1.5) * width
-        ax[1, 0].bar(x, _floor(r[key] for r in mechanisms), width, label=label, log=True)
+    width = 0.16
+    bars = {
+        "plane, current": [r["plane_current"] for r in mechanisms],
+        "sphere, fixed": [r["sphere_reference"] for r in mechanisms],
+        "K M, fixed": [r["prediction"] for r in mechanisms],
+        "sphere - plane, current": [r["sphere_current"] - r["plane_current"] for r in mechanisms],
+        "K M, current": [r["prediction_current"] for r in mechanisms],
+    }
+    for j, (label, values) in enumerate(bars.items()):
+        x = np.arange(len(mechanisms)) + (j - 2) * width
+        ax[1, 0].bar(x, _floor(values), width, label=label, log=True)
     ax[1, 0].set_xticks(np.arange(len(mechanisms)), labels, fontsize=7)
     ax[1, 0].set(ylabel="|d| per cycle / L", title="the mechanisms, R = 2, T = 8")
     steps = select(rows, "dt")

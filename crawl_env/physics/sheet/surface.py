@@ -89,7 +89,8 @@ class SurfaceSheet(FiniteSheet):
         self.system = self._preconditioner()
         self._precond = self.system.precond
         self._shared = (
-            *self._shared[:2],
+            self._mesh_arrays,
+            self.lame,
             self._precond,
             *self._shared[3:6],
             (True, chart_spec, p.substrate.friction.packed(), self._contact, self.directions),
@@ -160,6 +161,15 @@ class SurfaceSheet(FiniteSheet):
         columns, offsets = np.nonzero(band)
         dense[columns + offsets - 2 * p, columns] = band[columns, offsets]
         return dense
+
+    def elastic_forces(self, u: np.ndarray, contraction: np.ndarray) -> np.ndarray:
+        """The 3-D elastic forces ``-dPhi/dp`` ``(n_nodes, 3)`` on the nodes of one sheet
+        ``u`` ``(n_dofs,)`` under band contractions ``(n_bands,)`` (zero sum, zero torque)."""
+        geometry, friction = self._geometry(), np.ones(self.params.n_bands)
+        r, w = np.empty(self.n_dofs), np.empty(self.mesh.n_nodes)
+        if not residual(*self._arguments(u, u, contraction, friction), r, w, geometry):
+            raise ValueError("u inverts an element: the energy is not defined")
+        return -geometry[3]
 
     def contact_weights(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """Friction weights ``(..., n_nodes)`` of the sheets ``u`` ``(..., n_dofs)``: the band
