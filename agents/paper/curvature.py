@@ -189,6 +189,8 @@ class CurvatureSettings:
     dt_radius: float = 16.0
     dts: tuple[float, ...] = (0.1, 0.05, 0.025, 0.0125)
     slopes: tuple[float, ...] = (-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0)
+    mesh_cells: tuple[int, ...] = (6, 12, 24)
+    mesh_radius: float = 1.0
 
 
 QUICK = CurvatureSettings(  # a smoke run, seconds
@@ -199,6 +201,7 @@ QUICK = CurvatureSettings(  # a smoke run, seconds
     poisson_ratios=(0.3,),
     dts=(0.1, 0.05),
     slopes=(-0.5, 0.0, 0.5),
+    mesh_cells=(4, 8),
 )
 
 
@@ -224,6 +227,8 @@ def radius_sweep(base: SurfaceCycle, radii) -> list[dict]:
             base, surface="cylinder", radius=radius, axis_angle=math.pi / 2
         )
         row["cylinder_around_reference"] = cycle_displacement(around)
+        mirror = dataclasses.replace(base, radius=radius, mirrored=True)
+        row["sphere_mirrored"] = cycle_displacement(mirror)
         rows.append(row)
     return rows
 
@@ -310,6 +315,21 @@ def gradient_sweep(base: SurfaceCycle, slopes) -> list[dict]:
     return rows
 
 
+def mesh_sweep(base: SurfaceCycle, cells, radius: float) -> list[dict]:
+    """The cylinder against the plane under current-area friction, refining the mesh: what
+    differs is the chordal mesh's departure from a developable surface, ``O((h / R)^2)``."""
+    rows = []
+    for n in cells:
+        cycle = dataclasses.replace(base, cells=n, friction_area="current", radius=radius)
+        row = {"sweep": "mesh", "x": n, "plane_current": cycle_displacement(
+            dataclasses.replace(cycle, surface="plane"))}  # fmt: skip
+        for name, angle in (("along", 0.0), ("around", math.pi / 2)):
+            cylinder = dataclasses.replace(cycle, surface="cylinder", axis_angle=angle)
+            row[f"cylinder_{name}_current"] = cycle_displacement(cylinder)
+        rows.append(row)
+    return rows
+
+
 def run(settings: CurvatureSettings) -> list[dict]:
     """Every sweep of ``settings``."""
     base = SurfaceCycle(cells=settings.cells, radius=settings.radius)
@@ -321,6 +341,7 @@ def run(settings: CurvatureSettings) -> list[dict]:
         *mechanism_sweep(slow, settings.poisson_ratios),
         *dt_sweep(dataclasses.replace(base, radius=settings.dt_radius), settings.dts),
         *gradient_sweep(base, settings.slopes),
+        *mesh_sweep(base, settings.mesh_cells, settings.mesh_radius),
     ]
 
 
@@ -349,11 +370,12 @@ def tables(rows: list[dict]) -> str:
     _table(
         out,
         "Against the curvature (e = 0.1, T = 2; fixed weights unless said; K M the prediction):",
-        ["R", "sphere", "K M", "sphere / K M", "sphere, current - plane, current",
-         "cylinder, along", "cylinder, around", "cylinder, current - plane, current"],
+        ["R", "sphere", "sphere, mirrored", "K M", "sphere / K M",
+         "sphere, current - plane, current", "cylinder, along", "cylinder, around",
+         "cylinder, current - plane, current"],
         [
-            f"| {1 / r['x']:g} | {_g(r['sphere_reference'])} | {_g(r['prediction'])} | "
-            f"{_ratio(r['sphere_reference'], r['prediction'])} | "
+            f"| {1 / r['x']:g} | {_g(r['sphere_reference'])} | {_g(r['sphere_mirrored'])} | "
+            f"{_g(r['prediction'])} | {_ratio(r['sphere_reference'], r['prediction'])} | "
             f"{_g(r['sphere_current'] - r['plane_current'])} | {_g(r['cylinder_reference'])} | "
             f"{_g(r['cylinder_around_reference'])} | "
             f"{_g(r['cylinder_current'] - r['plane_current'])} |"
@@ -384,11 +406,13 @@ def tables(rows: list[dict]) -> str:
             for r in amplitude
         ],
     )
-    if len(amplitude) > 1:
-        e = [r["x"] for r in amplitude]
-        out.append("")
-        for key, label in (("sphere_reference", "sphere"), ("prediction", "K M")):
-            out.append(_fit_line(f"{label} against e", e, [r[key] for r in amplitude]))
+    out.append("")
+    for small, label in ((math.inf, "all e"), (0.05, "e <= 0.05")):
+        fitted = [r for r in amplitude if r["x"] <= small]
+        if len(fitted) > 1:
+            e = [r["x"] for r in fitted]
+            for key, name in (("sphere_reference", "sphere"), ("prediction", "K M")):
+                out.append(_fit_line(f"{name} against e, {label}", e, [r[key] for r in fitted]))
     period = select(rows, "period")
     _table(
         out,
@@ -400,9 +424,10 @@ def tables(rows: list[dict]) -> str:
             for r in period
         ],
     )
-    if len(period) > 1:
-        t = [r["x"] for r in period]
-        out += ["", _fit_line("one band against T", t, [r["reciprocal"] for r in period])]
+    slow = [r for r in period if r["x"] >= 4.0]
+    if len(slow) > 1:
+        t = [r["x"] for r in slow]
+        out += ["", _fit_line("one band against T, T >= 4", t, [r["reciprocal"] for r in slow])]
     _table(
         out,
         "Curvature and area change, alone and together (R = 2, e = 0.1, T = 8):",
@@ -437,6 +462,18 @@ def tables(rows: list[dict]) -> str:
             f"| {r['x']:g} | {_g(r['linear'])} | {_g(r['linear_mirrored'])} | "
             f"{_g(r['finite'])} | {_g(r['finite_mirrored'])} |"
             for r in select(rows, "gradient")
+        ],
+    )
+    mesh = select(rows, "mesh")
+    _table(
+        out,
+        "The cylinder against the plane, current-area friction, refining the mesh (R = 1):",
+        ["cells", "plane", "cylinder along - plane", "cylinder around - plane"],
+        [
+            f"| {r['x']:g} | {_g(r['plane_current'])} | "
+            f"{_g(r['cylinder_along_current'] - r['plane_current'])} | "
+            f"{_g(r['cylinder_around_current'] - r['plane_current'])} |"
+            for r in mesh
         ],
     )
     return "\n".join(out)
@@ -502,7 +539,7 @@ def plot(rows: list[dict], path: Path) -> None:
         x = np.arange(len(mechanisms)) + (j - 2) * width
         ax[1, 0].bar(x, _floor(values), width, label=label, log=True)
     ax[1, 0].set_xticks(np.arange(len(mechanisms)), labels, fontsize=7)
-    ax[1, 0].set(ylabel="|d| per cycle / L", title="the mechanisms, R = 2, T = 8")
+    ax[1, 0].set(ylabel="|d| per cycle / L (signs: the table)", title="mechanisms, R = 2, T = 8")
     steps = select(rows, "dt")
     ax[1, 1].semilogx(
         [r["x"] for r in steps],
@@ -523,6 +560,7 @@ def plot(rows: list[dict], path: Path) -> None:
     for a in ax.flat:
         a.legend(fontsize=7)
         a.grid(alpha=0.3)
+        a.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -26,4 +26,9 @@ Conventions, written down once
 * Substrates (``substrate``): a friction field ``m(q)`` multiplying both coefficients where
   a material point is, and a surface given by its chart ``q -> X(q)``; flat, uniform ground
   is the default. On a surface the state stays the chart coordinates ``q`` of the nodes.
+  The finite sheet on a curved surface is a membrane (``sheet.surface``): flat 3-D
+  triangles through nodes held on the surface by its chart, stress-free as grown there; a
+  friction field is taken where each node is at the start of a step (``sheet.fields``).
+  With fixed (reference-area) weights the plane and the cylinder keep the weighted chart
+  centroid to round-off; the sphere does not (the flatness condition).
 """

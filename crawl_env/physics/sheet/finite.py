@@ -23,6 +23,10 @@ contact centroid moves only because the weights change, i.e. because areas chang
 non-uniformly. As ``max_contraction -> 0`` the model reduces to the linear sheet, with
 relative differences of the order of the strain.
 
+This class is the sheet on flat, uniform ground with current-area friction, stepped by the
+flat kernels of ``sheet.hyper``; any other substrate, or ``friction_area="reference"``,
+takes :class:`~crawl_env.physics.sheet.surface.SurfaceSheet` (``build_sheet`` chooses).
+
 The body centroid stays the mean of nodal positions weighted by lumped *reference* area
 (the centre of mass); over a cycle that returns the sheet to its shape it moves exactly as
 the contact centroid does. The friction floor (``FRICTION_FLOOR``) applies unchanged.

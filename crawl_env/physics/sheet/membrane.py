@@ -98,11 +98,16 @@ def _deformation(mesh, e, X, J, s1, s2):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, inline="always")
-def _metric(C11, C12, C22):
-    """``(J, C^-1 as (i11, i12, i22))`` of ``C``; ``J = sqrt(det C)``."""
+def _strain(f1, f2, lame_lambda, lame_mu):
+    """``(J, C^-1 as (i11, i12, i22), s = lambda ln J - mu)`` of ``C = F_e^T F_e``, ``F_e``
+    of columns ``f1``, ``f2``; ``J = sqrt(det C)``."""
+    C11 = f1[0] * f1[0] + f1[1] * f1[1] + f1[2] * f1[2]
+    C12 = f1[0] * f2[0] + f1[1] * f2[1] + f1[2] * f2[2]
+    C22 = f2[0] * f2[0] + f2[1] * f2[1] + f2[2] * f2[2]
     det = C11 * C22 - C12 * C12
     inv = 1.0 / det
-    return np.sqrt(det), C22 * inv, -C12 * inv, C11 * inv
+    jac = np.sqrt(det)
+    return jac, C22 * inv, -C12 * inv, C11 * inv, lame_lambda * np.log(jac) - lame_mu
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
@@ -144,11 +149,7 @@ def residual(mesh, material, bands, chart, contact, u, u_old, inv_dt, r, w, geo)
         f1, f2, valid = _deformation(mesh, e, X, J, s1, s2)
         if not valid:
             return False
-        C11 = f1[0] * f1[0] + f1[1] * f1[1] + f1[2] * f1[2]
-        C12 = f1[0] * f2[0] + f1[1] * f2[1] + f1[2] * f2[2]
-        C22 = f2[0] * f2[0] + f2[1] * f2[1] + f2[2] * f2[2]
-        jac, i11, i12, i22 = _metric(C11, C12, C22)
-        s = lame_lambda * np.log(jac) - lame_mu
+        jac, i11, i12, i22, s = _strain(f1, f2, lame_lambda, lame_mu)
         a_ref = areas[e] / (s1 * s2)
         # A' times column j of P, times 1 / c_j: the force on node k is -(P1 G_kx + P2 G_ky)
         p1 = (
@@ -187,13 +188,7 @@ def weights(mesh, bands, chart, contact, u, w, geo):
         f1, f2, valid = _deformation(mesh, e, X, J, 1.0, 1.0)
         if not valid:
             return False
-        if reference:
-            area = areas[e]
-        else:
-            C11 = f1[0] * f1[0] + f1[1] * f1[1] + f1[2] * f1[2]
-            C12 = f1[0] * f2[0] + f1[1] * f2[1] + f1[2] * f2[2]
-            C22 = f2[0] * f2[0] + f2[1] * f2[1] + f2[2] * f2[2]
-            area = areas[e] * np.sqrt(C11 * C22 - C12 * C12)
+        area = areas[e] if reference else areas[e] * _strain(f1, f2, 0.0, 0.0)[0]
         for k in range(3):
             w[triangles[e, k]] += omega[b] * area
     for i in range(w.shape[0]):
@@ -262,11 +257,7 @@ def tangent(mesh, material, bands, chart, contact, u, u_old, inv_dt, out, p, geo
         b = element_band[e]
         s1, s2 = sx[b], sy[b]
         f1, f2, _ = _deformation(mesh, e, X, J, s1, s2)
-        C11 = f1[0] * f1[0] + f1[1] * f1[1] + f1[2] * f1[2]
-        C12 = f1[0] * f2[0] + f1[1] * f2[1] + f1[2] * f2[2]
-        C22 = f2[0] * f2[0] + f2[1] * f2[1] + f2[2] * f2[2]
-        jac, i11, i12, i22 = _metric(C11, C12, C22)
-        s = lame_lambda * np.log(jac) - lame_mu
+        jac, i11, i12, i22, s = _strain(f1, f2, lame_lambda, lame_mu)
         a_ref = areas[e] / (s1 * s2)
         b1 = (f1[0] * i11 + f2[0] * i12, f1[1] * i11 + f2[1] * i12, f1[2] * i11 + f2[2] * i12)
         b2 = (f1[0] * i12 + f2[0] * i22, f1[1] * i12 + f2[1] * i22, f1[2] * i12 + f2[2] * i22)

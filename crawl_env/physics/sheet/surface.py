@@ -174,26 +174,31 @@ class SurfaceSheet(FiniteSheet):
     def contact_weights(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """Friction weights ``(..., n_nodes)`` of the sheets ``u`` ``(..., n_dofs)``: the band
         multipliers ``friction`` ``(..., n_bands)`` times the current or reference areas
-        times the friction field where the nodes are (those a step from ``u`` uses)."""
+        (``friction_area``) times the friction field where the nodes are (those a step from
+        ``u`` uses)."""
+        return self._weights(u, friction, self._contact)
+
+    def current_weights(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
+        """The weights over the current area ``(..., n_nodes)``, whatever ``friction_area``."""
+        return self._weights(u, friction, False)
+
+    def _weights(self, u, friction, reference: bool) -> np.ndarray:
         u = np.asarray(u, dtype=np.float64)
-        omega = np.broadcast_to(
-            self._weight_factors(friction), (*u.shape[:-1], self.params.n_bands)
-        )
-        field = self.field_multipliers(u)
-        flat_u, flat_omega = u.reshape(-1, self.n_dofs), omega.reshape(-1, self.params.n_bands)
-        flat_field = np.reshape(field, (-1, self.mesh.n_nodes))
-        out = np.empty((flat_u.shape[0], self.mesh.n_nodes))
+        n_bands, n_nodes = self.params.n_bands, self.mesh.n_nodes
+        omega = np.broadcast_to(self._weight_factors(friction), (*u.shape[:-1], n_bands))
+        flat_u, flat_omega = u.reshape(-1, self.n_dofs), omega.reshape(-1, n_bands)
+        flat_field = np.reshape(self.field_multipliers(u), (-1, n_nodes))
+        out = np.empty((flat_u.shape[0], n_nodes))
         geometry = self._geometry()
         for s in range(flat_u.shape[0]):
-            bands = (flat_omega[s], flat_omega[s], np.ascontiguousarray(flat_omega[s]))
-            contact = (np.ascontiguousarray(flat_field[s]), self._contact)
+            omega_s = np.ascontiguousarray(flat_omega[s])
+            contact = (np.ascontiguousarray(flat_field[s]), reference)
+            bands = (omega_s, omega_s, omega_s)  # only the weight factors are read
             if not weights(
                 self._mesh_arrays, bands, self._chart, contact, flat_u[s], out[s], geometry
             ):
                 raise ValueError("u inverts an element: the current area is not positive")
-        return out.reshape(*u.shape[:-1], self.mesh.n_nodes)
-
-    current_weights = contact_weights
+        return out.reshape(*u.shape[:-1], n_nodes)
 
     def contact_centroid(self, u: np.ndarray, friction: np.ndarray) -> np.ndarray:
         """Friction-weighted mean ``(..., 2)`` of ``positions(u)``: on the plane and the

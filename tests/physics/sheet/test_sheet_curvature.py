@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from crawl_agents.paper import curvature
 from crawl_agents.paper.curvature import (
     SurfaceCycle,
     curvature_prediction,
@@ -179,3 +180,12 @@ def test_isochoric_contraction_leaves_the_curvature_alone_once_area_change_is_go
     fixed = run(**slow)
     assert abs(plane) < 0.02 * abs(run(surface="plane", friction_area="current", period=8.0))
     assert curved == pytest.approx(fixed, rel=0.05)
+
+
+def test_the_curvature_script_writes_its_table_its_csv_and_its_figure(tmp_path):
+    rows = curvature.main(["--out", str(tmp_path), "--quick"])
+    assert {row["sweep"] for row in rows} == {
+        "radius", "amplitude", "period", "mechanisms", "dt", "gradient", "mesh"
+    }  # fmt: skip
+    for name in ("curvature.csv", "tables.md", "curvature.png"):
+        assert (tmp_path / name).stat().st_size > 0

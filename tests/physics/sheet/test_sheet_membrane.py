@@ -7,7 +7,6 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.optimize import root
 
 from crawl_env.physics.sheet.finite import FiniteSheet, build_sheet
 from crawl_env.physics.sheet.finite_solver import CHORD, NEWTON
@@ -24,6 +23,7 @@ from crawl_env.physics.substrate import (
     Washboard,
     chart_at,
 )
+from tests.physics.sheet.test_sheet_finite import solve_independently
 
 SURFACES = [
     Plane(),
@@ -192,17 +192,6 @@ def test_consistent_tangent_matches_finite_differences_of_the_residual(surface, 
     tangent = sheet.tangent(u, u_old, eps, friction)
     columns = central_difference(lambda v: sheet.residual(v, u_old, eps, friction), u)
     np.testing.assert_allclose(tangent, columns.T, rtol=0, atol=1e-7)
-
-
-def solve_independently(sheet, u_old, eps, friction) -> np.ndarray:
-    """The step's discrete balance R(u) = 0 solved by scipy's root finder (MINPACK hybrj)."""
-    solution = root(
-        lambda u: sheet.residual(u, u_old, eps, friction),
-        u_old,
-        jac=lambda u: sheet.tangent(u, u_old, eps, friction),
-    )
-    assert solution.success
-    return solution.x
 
 
 @pytest.mark.parametrize("area", ["current", "reference"])
