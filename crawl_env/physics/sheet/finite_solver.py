@@ -62,6 +62,7 @@ from crawl_env.physics.sheet.hyper import current_weights, residual, tangent
 from crawl_env.physics.sheet.membrane import residual as membrane_residual
 from crawl_env.physics.sheet.membrane import tangent as membrane_tangent
 from crawl_env.physics.sheet.membrane import weights as membrane_weights
+from crawl_env.physics.substrate import UNIFORM
 
 CHORD_MAX_RATE = 0.5  # a slower contraction of the chord iteration switches to Newton
 MAX_CHORD_ITER = 30
@@ -243,7 +244,8 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
     )
     model = (mesh, material, bands, (membrane, chart, (field, reference), geo, directions))
     stats[:] = 0
-    if membrane:
+    varying = membrane and field_spec[0] != UNIFORM  # a uniform field stays at ones
+    if varying:
         node_multipliers(field_spec, chart[3], chart[4], u_old, field)
     its = _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch)
     stats[CHORD] = abs(its)
@@ -256,7 +258,7 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
         stats[HALVINGS] = halvings
         start[:] = u_old
         for _ in range(2**halvings):
-            if membrane:
+            if varying:
                 node_multipliers(field_spec, chart[3], chart[4], start, field)
             its = _newton(model, start, h, tol, p, u, scratch, band, pivots)
             stats[NEWTON] += abs(its)
