@@ -492,39 +492,40 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(2, 3, figsize=(14, 8))
-    radius = select(rows, "radius")
-    k = [r["x"] for r in radius]
-    for key, style, label in (
-        ("sphere_reference", "o-", "sphere, fixed weights"),
-        ("prediction", "k:", "curvature prediction K M"),
-        ("cylinder_reference", "s-", "cylinder (along), fixed weights"),
-        ("cylinder_around_reference", "^-", "cylinder (around), fixed weights"),
-    ):
-        ax[0, 0].loglog(k, _floor(r[key] for r in radius), style, label=label)
-    for surface, style in (("sphere", "o--"), ("cylinder", "s--")):
-        diff = [r[f"{surface}_current"] - r["plane_current"] for r in radius]
-        ax[0, 0].loglog(k, _floor(diff), style, label=f"{surface}, current - plane, current")
-    ax[0, 0].set(xlabel="1 / R", ylabel="|d| per cycle / L", title="e = 0.1, T = 2")
-    amplitude = select(rows, "amplitude")
-    e = [r["x"] for r in amplitude]
-    for key, style, label in (
-        ("sphere_reference", "o-", "sphere, fixed"),
-        ("prediction", "k:", "K M"),
-        ("plane_current", "s-", "plane, current area"),
-        ("sphere_current", "^-", "sphere, current area"),
-        ("plane_reference", "x-", "plane, fixed"),
-    ):
-        ax[0, 1].loglog(e, _floor(r[key] for r in amplitude), style, label=label)
-    ax[0, 1].set(xlabel="amplitude e", ylabel="|d| per cycle / L", title="R = 2, T = 2")
-    period = select(rows, "period")
-    t = [r["x"] for r in period]
-    for key, style, label in (
-        ("two_bands", "o-", "two bands"),
-        ("prediction", "k:", "K M"),
-        ("reciprocal", "s-", "one band (reciprocal)"),
-    ):
-        ax[0, 2].loglog(t, _floor(r[key] for r in period), style, label=label)
-    ax[0, 2].set(xlabel="period T", ylabel="|d| per cycle / L", title="sphere R = 2, fixed")
+    radius = [
+        {
+            **r,
+            **{f"{s}_gap": r[f"{s}_current"] - r["plane_current"] for s in ("sphere", "cylinder")},
+        }
+        for r in select(rows, "radius")
+    ]
+    panels = (
+        (ax[0, 0], radius, "1 / R", "e = 0.1, T = 2", (
+            ("sphere_reference", "o-", "sphere, fixed weights"),
+            ("prediction", "k:", "curvature prediction K M"),
+            ("cylinder_reference", "s-", "cylinder (along), fixed weights"),
+            ("cylinder_around_reference", "^-", "cylinder (around), fixed weights"),
+            ("sphere_gap", "o--", "sphere, current - plane, current"),
+            ("cylinder_gap", "s--", "cylinder, current - plane, current"),
+        )),
+        (ax[0, 1], select(rows, "amplitude"), "amplitude e", "R = 2, T = 2", (
+            ("sphere_reference", "o-", "sphere, fixed"),
+            ("prediction", "k:", "K M"),
+            ("plane_current", "s-", "plane, current area"),
+            ("sphere_current", "^-", "sphere, current area"),
+            ("plane_reference", "x-", "plane, fixed"),
+        )),
+        (ax[0, 2], select(rows, "period"), "period T", "sphere R = 2, fixed", (
+            ("two_bands", "o-", "two bands"),
+            ("prediction", "k:", "K M"),
+            ("reciprocal", "s-", "one band (reciprocal)"),
+        )),
+    )  # fmt: skip
+    for axes, sweep, xlabel, title, series in panels:
+        x = [r["x"] for r in sweep]
+        for key, style, label in series:
+            axes.loglog(x, _floor(r[key] for r in sweep), style, label=label)
+        axes.set(xlabel=xlabel, ylabel="|d| per cycle / L", title=title)
     mechanisms = select(rows, "mechanisms")
     labels = [f"{r['contraction'][:5]}\nnu={r['x']:g}" for r in mechanisms]
     width = 0.16

@@ -237,7 +237,8 @@ def chart_at(kind, params, table, qx, qy, X, J):
 
 @njit(cache=True, inline="always")
 def _round_chart_first_order(kind, params, qx, qy, X, J):
-    """``X`` and ``J`` of the cylinder and the sphere (see ``_round_chart``)."""
+    """``X`` and ``J`` of the cylinder and the sphere: the first-order part of
+    ``_round_chart``, unrolled, for ``chart_at`` (the same values to round-off)."""
     R = params[0]
     if kind == CYLINDER:
         ex, ey = params[1], params[2]
@@ -264,17 +265,22 @@ def _round_chart_first_order(kind, params, qx, qy, X, J):
 @njit(cache=True)
 def _round_chart(kind, params, qx, qy, X, J, H):
     """The cylinder (axis along ``(cos a, sin a)``, arc-length chart, top at ``q = 0``) and
-    the sphere (stereographic chart from the bottom pole onto the tangent plane at its top,
-    ``q = 0``, centre at ``(0, 0, -R)``): ``X`` and ``J`` (``_round_chart_first_order``)
-    and ``H``."""
-    _round_chart_first_order(kind, params, qx, qy, X, J)
+    the sphere (stereographic chart from the bottom pole, top at ``q = 0``, centre at
+    ``(0, 0, -R)``)."""
     R = params[0]
     if kind == CYLINDER:
         ex, ey = params[1], params[2]
-        phi = (-ey * qx + ex * qy) / R
+        along, around = ex * qx + ey * qy, -ey * qx + ex * qy
+        phi = around / R
         c, s = math.cos(phi), math.sin(phi)
-        # d2 of (R s e_perp + R (c - 1) z) along (around) = -(s e_perp + c z) / R
-        d_around = (-ey, ex)
+        # X = along e + R sin(phi) e_perp + (R cos(phi) - R) z, e_perp = (-ey, ex)
+        X[0], X[1], X[2] = along * ex - R * s * ey, along * ey + R * s * ex, R * (c - 1.0)
+        # d/d(around) of (R s e_perp + R (c - 1) z) = c e_perp - s z; d2 = -(s e_perp + c z) / R
+        d_along, d_around = (ex, ey), (-ey, ex)
+        for b in range(2):
+            J[0, b] = ex * d_along[b] - c * ey * d_around[b]
+            J[1, b] = ey * d_along[b] + c * ex * d_around[b]
+            J[2, b] = -s * d_around[b]
         for b in range(2):
             for g in range(2):
                 w = d_around[b] * d_around[g] / R
@@ -282,9 +288,16 @@ def _round_chart(kind, params, qx, qy, X, J, H):
                 H[1, b, g] = -s * ex * w
                 H[2, b, g] = -c * w
         return
+    # SPHERE: sigma = 1 / (1 + |q|^2 / (4 R^2)); X = (sigma q, 2 R (sigma - 1))
     q = (qx, qy)
-    sigma = 1.0 / (1.0 + (qx * qx + qy * qy) / (4.0 * R * R))
+    rho2 = qx * qx + qy * qy
+    sigma = 1.0 / (1.0 + rho2 / (4.0 * R * R))
     ds = (-0.5 * sigma * sigma * qx / (R * R), -0.5 * sigma * sigma * qy / (R * R))
+    X[0], X[1], X[2] = sigma * qx, sigma * qy, 2.0 * R * (sigma - 1.0)
+    for b in range(2):
+        J[0, b] = ds[b] * qx + (sigma if b == 0 else 0.0)
+        J[1, b] = ds[b] * qy + (sigma if b == 1 else 0.0)
+        J[2, b] = 2.0 * R * ds[b]
     for b in range(2):
         for g in range(2):
             # d2 sigma / dq_b dq_g = (sigma^3 q_b q_g / R^2 - sigma^2 delta_bg) / (2 R^2)

@@ -87,14 +87,15 @@ def central_difference(f, u: np.ndarray, h: float = 1e-6) -> np.ndarray:
 
 
 @pytest.mark.parametrize("surface", SURFACES, ids=lambda s: s.name)
-def test_chart_at_gives_the_points_and_jacobians_of_surface_at(surface):
+def test_chart_at_gives_the_points_and_jacobians_of_surface_at_to_round_off(surface):
+    """The same formulas, compiled apart (FMA contraction may differ in the last bit)."""
     q = np.random.default_rng(0).uniform(-0.9, 0.9, (30, 2))
     X, J, _ = surface.evaluate(q)
     point, jacobian = np.empty(3), np.empty((3, 2))
     for i in range(q.shape[0]):
         chart_at(*surface.packed(), q[i, 0], q[i, 1], point, jacobian)
-        np.testing.assert_array_equal(point, X[i])
-        np.testing.assert_array_equal(jacobian, J[i])
+        np.testing.assert_allclose(point, X[i], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(jacobian, J[i], rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("surface", SURFACES, ids=lambda s: s.name)
