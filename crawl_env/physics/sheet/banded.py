@@ -18,6 +18,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+AXES = np.eye(2)  # translations along x and y
+
 
 @numba.njit(cache=True, fastmath=True)
 def factor_shifted(
@@ -88,6 +90,7 @@ def implicit_step(
     gather_value: np.ndarray,
     scatter_index: np.ndarray,
     scatter_value: np.ndarray,
+    band_areas: np.ndarray,
     u_old: np.ndarray,
     contraction: np.ndarray,
     friction: np.ndarray,
@@ -110,10 +113,18 @@ def implicit_step(
     ``(n_bands,)``; it is refactored only when a sheet's friction differs, and both are
     updated in place, so they cache the factor across calls and across sheets. ``work``:
     ``(n + p,)`` scratch.
+
+    The rows of ``K`` and the ``F_j`` sum to zero, so the exact solution has ``sum_i w_i
+    (u_new - u_old)_i = 0``; the solve meets it only to the condition of the matrix times
+    round-off (1e-9 L at ``dt = 1e4`` viscous times). ``band_areas`` ``(n_bands, n / 2)``
+    gives the nodal weights ``w_i = sum_j friction_j band_areas[j, i]`` (up to ``mu``), and
+    each sheet's solution is translated onto that balance (``translate_to_balance``), which
+    leaves ``K u_new`` unchanged: the weighted sum is then exact to round-off.
     """
     batch, n = u_old.shape
     n_bands = band_shift.shape[0]
     shift = np.empty(n)
+    weights = np.empty(n // 2)
     for s in range(batch):
         shift[:] = 0.0
         work[:] = 0.0
@@ -139,6 +150,30 @@ def implicit_step(
                 scatter_value[i, 0] * work[scatter_index[i, 0]]
                 + scatter_value[i, 1] * work[scatter_index[i, 1]]
             )
+        for i in range(weights.shape[0]):
+            weights[i] = 0.0
+            for b in range(n_bands):
+                weights[i] += friction[s, b] * band_areas[b, i]
+        translate_to_balance(weights, AXES, u_old[s], u_new[s])
+
+
+@numba.njit(cache=True)
+def translate_to_balance(weights, directions, u_old, u_new):
+    """Translate ``u_new`` ``(n_dofs,)`` along each of the orthonormal ``directions`` ``(k,
+    2)`` so that ``sum_i w_i d . (u_new - u_old)_i = 0`` to round-off, ``weights: (n_dofs /
+    2,)``. With both axes, ``sum_i w_i (u_new - u_old)_i = 0``."""
+    for k in range(directions.shape[0]):
+        dx, dy = directions[k, 0], directions[k, 1]
+        total, shift = 0.0, 0.0
+        for i in range(weights.shape[0]):
+            total += weights[i]
+            shift += weights[i] * (
+                dx * (u_new[2 * i] - u_old[2 * i]) + dy * (u_new[2 * i + 1] - u_old[2 * i + 1])
+            )
+        shift /= total
+        for i in range(weights.shape[0]):
+            u_new[2 * i] -= shift * dx
+            u_new[2 * i + 1] -= shift * dy
 
 
 @numba.njit(cache=True)
