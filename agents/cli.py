@@ -12,6 +12,7 @@
     crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl paper optimum                          # the optimal gait against K and max_moment
     crawl paper turning                          # shape cycles turn the worm, centroid fixed
+    crawl paper curvature --out DIR              # the sheet on a cylinder and a sphere
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
@@ -35,6 +36,7 @@ PAPER_EXAMPLES = {
     "theory": "crawl_agents.paper.theory",  # finite-strain sheet: net displacement per cycle
     "optimum": "crawl_agents.paper.optimum",  # the worm's optimal gait against K and max_moment
     "turning": "crawl_agents.paper.turning",  # the worm turning with its centroid fixed (tables)
+    "curvature": "crawl_agents.paper.curvature",  # the sheet on a cylinder and a sphere
 }
 
 

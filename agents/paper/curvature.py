@@ -1,9 +1,9 @@
 """The flatness condition, tested: the contractile sheet on a cylinder and on a sphere.
 
-    python -m crawl_agents.paper.curvature --out docs/results/curvature \
+    crawl paper curvature --out docs/results/curvature \
         --figure docs/figures/curvature.png   # curvature.csv, tables.md, the figure (~3 min)
 
-(to become ``crawl paper curvature``). Every run is the finite-strain two-band sheet of
+Every run is the finite-strain two-band sheet of
 ``crawl_agents.paper.cycles``, now on a substrate (``SheetParams.substrate``): band ``j``
 contracts as ``eps_j(t) = (e / 2) (1 - cos(2 pi t / T - phase_j))``, the front band lagging
 by ``phase``; friction is isotropic and constant (no band is lifted); the last of
@@ -569,7 +569,7 @@ def plot(rows: list[dict], path: Path) -> None:
 
 def main(argv: list[str] | None = None) -> list[dict]:
     parser = argparse.ArgumentParser(
-        prog="python -m crawl_agents.paper.curvature", description=__doc__.splitlines()[0]
+        prog="crawl paper curvature", description=__doc__.splitlines()[0]
     )
     parser.add_argument("--out", required=True, help="directory for curvature.csv, tables.md")
     parser.add_argument("--figure", help="the PNG (default: OUT/curvature.png)")

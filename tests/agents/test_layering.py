@@ -84,3 +84,14 @@ def test_agents_never_branch_on_a_body_or_a_task_by_name():
         if pattern.search(line)
     ]
     assert found == ['agents/config.py: DEFAULT_ENV_ID = "crawl_env/Worm-v0"']
+
+
+def test_the_physics_and_env_tests_import_no_agents():
+    """Tests follow the layers: what runs ``crawl_agents`` is tested in ``tests/agents``."""
+    found = [
+        str(path.relative_to(ROOT))
+        for folder in ("physics", "bodies", "tasks")
+        for path in sorted((ROOT / "tests" / folder).rglob("*.py"))
+        if re.search(r"^\s*(from|import) crawl_agents", path.read_text(), re.MULTILINE)
+    ]
+    assert found == []
