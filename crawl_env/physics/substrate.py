@@ -267,6 +267,103 @@ def _round_chart(kind, params, qx, qy, X, J, H):
 
 
 @njit(cache=True)
+def _height_third(kind, params, table, qx, qy):
+    """``(h_xxx, h_xxy, h_xyy, h_yyy)`` of a height field (the normal's second derivatives
+    need them)."""
+    if kind == TERRAIN:
+        fxxx, fxxy, fxyy, fyyy = 0.0, 0.0, 0.0, 0.0
+        for j in range(table.shape[0]):
+            kx, ky = table[j, 0], table[j, 1]
+            s = table[j, 3] * math.sin(kx * qx + ky * qy + table[j, 2])
+            fxxx += s * kx * kx * kx
+            fxxy += s * kx * kx * ky
+            fxyy += s * kx * ky * ky
+            fyyy += s * ky * ky * ky
+        return fxxx, fxxy, fxyy, fyyy
+    a, k, ex, ey = params[0], params[1], params[2], params[3]
+    theta = k * (ex * qx + ey * qy)
+    if kind == WASHBOARD:
+        f3 = -a * math.cos(theta)
+    else:  # RATCHET: f''' = scale r (r^2 - 1) ((1 + r^2) cos - 2 r (1 + sin^2)) / den^3
+        r = params[4]
+        c, s = math.cos(theta), math.sin(theta)
+        den = 1.0 - 2.0 * r * c + r * r
+        scale = a / math.asin(r)
+        f3 = scale * r * (r * r - 1.0) * ((1.0 + r * r) * c - 2.0 * r * (1.0 + s * s)) / den**3
+    k3 = f3 * k * k * k
+    return k3 * ex * ex * ex, k3 * ex * ex * ey, k3 * ex * ey * ey, k3 * ey * ey * ey
+
+
+@njit(cache=True)
+def normal_at(kind, params, table, qx, qy, X, J, H, order, n, dn, ddn):
+    """The unit normal ``n: (3,)`` at ``q``, oriented as ``J_x x J_y`` (up; away from a
+    round surface's centre), ``dn = dn/dq: (3, 2)`` and, if ``order >= 2``, ``ddn =
+    d^2 n/dq^2: (3, 2, 2)`` (else left alone), from ``surface_at``'s ``X, J, H`` at the same
+    ``q``. An angle measured about the normal needs ``dn`` in its force and ``ddn`` in its
+    Newton matrix."""
+    if kind == PLANE:
+        n[0], n[1], n[2] = 0.0, 0.0, 1.0
+        dn[:, :] = 0.0
+        if order >= 2:
+            ddn[:, :, :] = 0.0
+        return
+    if kind == CYLINDER or kind == SPHERE:
+        # n = (X - C) / R from the centre C (the nearest point of the axis on the cylinder,
+        # whose axial component is removed): dn = J / R, ddn = H / R likewise
+        R = params[0]
+        ex, ey = (params[1], params[2]) if kind == CYLINDER else (0.0, 0.0)
+        axis = (ex, ey, 0.0)
+        along = ex * X[0] + ey * X[1]
+        for a in range(3):
+            n[a] = (X[a] - along * axis[a]) / R + (1.0 if a == 2 else 0.0)
+            for b in range(2):
+                dn[a, b] = (J[a, b] - (ex * J[0, b] + ey * J[1, b]) * axis[a]) / R
+                if order >= 2:
+                    for g in range(2):
+                        ddn[a, b, g] = (H[a, b, g] - (ex * H[0, b, g] + ey * H[1, b, g])
+                                        * axis[a]) / R  # fmt: skip
+        return
+    _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn)
+
+
+@njit(cache=True)
+def _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn):
+    """``normal_at`` of a height field: ``n = N / |N|``, ``N = (-h_x, -h_y, 1)``."""
+    N = (-J[2, 0], -J[2, 1], 1.0)
+    inv = 1.0 / math.sqrt(N[0] * N[0] + N[1] * N[1] + 1.0)
+    for a in range(3):
+        n[a] = N[a] * inv
+    # N_b = -(h_xb, h_yb, 0); dn_b = (N_b - n (n . N_b)) / |N|
+    dN = ((-H[2, 0, 0], -H[2, 0, 1]), (-H[2, 1, 0], -H[2, 1, 1]), (0.0, 0.0))
+    n_dN = (n[0] * dN[0][0] + n[1] * dN[1][0], n[0] * dN[0][1] + n[1] * dN[1][1])
+    for b in range(2):
+        for a in range(3):
+            dn[a, b] = (dN[a][b] - n[a] * n_dN[b]) * inv
+    if order < 2:
+        return
+    hxxx, hxxy, hxyy, hyyy = _height_third(kind, params, table, qx, qy)
+    third = (((hxxx, hxxy), (hxxy, hxyy)), ((hxxy, hxyy), (hxyy, hyyy)))
+    for b in range(2):
+        for g in range(2):
+            # ddn_bg = [N_bg - n (n . N_bg + dn_g . N_b) - dn_g (n . N_b) - dn_b (n . N_g)]
+            # / |N|, with N_bg = -(h_xbg, h_ybg, 0)
+            nbg = (-third[0][b][g], -third[1][b][g], 0.0)
+            across = n[0] * nbg[0] + n[1] * nbg[1] + dn[0, g] * dN[0][b] + dn[1, g] * dN[1][b]
+            for a in range(3):
+                ddn[a, b, g] = (
+                    nbg[a] - n[a] * across - dn[a, g] * n_dN[b] - dn[a, b] * n_dN[g]
+                ) * inv
+
+
+@njit(cache=True)
+def _normals_many(kind, params, table, q, n, dn, ddn):
+    X, J, H = np.empty(3), np.empty((3, 2)), np.empty((3, 2, 2))
+    for i in range(q.shape[0]):
+        surface_at(kind, params, table, q[i, 0], q[i, 1], X, J, H)
+        normal_at(kind, params, table, q[i, 0], q[i, 1], X, J, H, 2, n[i], dn[i], ddn[i])
+
+
+@njit(cache=True)
 def _friction_many(kind, params, table, q, out):
     for i in range(q.shape[0]):
         friction_at(kind, params, table, q[i, 0], q[i, 1], out[i])
@@ -421,7 +518,9 @@ class Patches(FrictionField):
 
     def __post_init__(self):
         for name in ("centres", "radii", "multipliers"):  # plain tuples: hashable, comparable
-            object.__setattr__(self, name, tuple(np.asarray(getattr(self, name), float).tolist()))
+            values = np.asarray(getattr(self, name), float).tolist()
+            nested = name == "centres"  # (K, 2): a tuple of pairs
+            object.__setattr__(self, name, tuple(map(tuple, values) if nested else values))
         table = self.table
         if not 1 <= table.shape[0] <= 256:
             raise ValueError(f"patches: 1 to 256 patches, got {table.shape[0]}")
@@ -546,6 +645,17 @@ class Surface:
         _surface_many(*self.packed(), flat, X, J, H)
         shape = q.shape[:-1]
         return X.reshape(*shape, 3), J.reshape(*shape, 3, 2), H.reshape(*shape, 3, 2, 2)
+
+    def normals(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The unit normal ``n: (..., 3)`` at points ``q: (..., 2)`` (see ``normal_at``)
+        and its derivatives ``dn: (..., 3, 2)``, ``ddn: (..., 3, 2, 2)``."""
+        q = np.asarray(q, dtype=np.float64)
+        flat = np.ascontiguousarray(q.reshape(-1, 2))
+        n = flat.shape[0]
+        nrm, dn, ddn = np.empty((n, 3)), np.empty((n, 3, 2)), np.empty((n, 3, 2, 2))
+        _normals_many(*self.packed(), flat, nrm, dn, ddn)
+        shape = q.shape[:-1]
+        return nrm.reshape(*shape, 3), dn.reshape(*shape, 3, 2), ddn.reshape(*shape, 3, 2, 2)
 
 
 @dataclass(frozen=True)

@@ -39,13 +39,14 @@ from crawl_env.physics.worm.banded import (
     factor_worm_pivoting,
     solve_worm_transposed,
 )
-from crawl_env.physics.worm.forces import (
-    CHORD_COLS,
-    SEG_COLS,
-    add_friction,
-    geometry,
-    moment_force_vjp,
-    newton_matrix,
+from crawl_env.physics.worm.forces import add_friction, moment_force_vjp
+from crawl_env.physics.worm.ground import (
+    FLAT,
+    SURFACE,
+    pack,
+    stage_matrix,
+    stage_residual,
+    stage_scratch,
 )
 from crawl_env.physics.worm.step import (
     FAILED,
@@ -57,6 +58,17 @@ from crawl_env.physics.worm.step import (
     friction_multipliers,
     pad_moments,
 )
+from crawl_env.physics.worm.surface import (
+    CHORD_,
+    J_,
+    M_,
+    N_,
+    SEG_,
+    W_,
+    add_surface_friction,
+    surface_moment_vjp,
+    surface_scratch,
+)
 
 
 class GradientError(RuntimeError):
@@ -64,21 +76,22 @@ class GradientError(RuntimeError):
 
 
 @njit(cache=True)
-def _stage_adjoint(X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam, grad_m,
-                   grad_w, lam_base, work):  # fmt: skip
+def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_base, work,
+                   path, sub, gw):  # fmt: skip
     """One stage backwards: ``lam = dJ/dX`` in; ``grad_m += c (dG/dM)^T mu``,
-    ``grad_w -= mu_i . D_i (X_i - b_i)`` and ``lam_base = W D(X) mu`` (``dJ/db``) out,
-    ``mu = R_X^{-T} lam``. False if the Newton matrix cannot be factored."""
-    seg, chord, disp, rhs, ab, piv, da, db, gm = work
+    ``grad_w -= mu_i . dR_i/dm_i`` and ``lam_base = K(X) mu`` (``dJ/db``) out, ``mu =
+    R_X^{-T} lam``; ``K`` the friction matrix of the substrate's path. False if the Newton
+    matrix cannot be factored."""
+    l0, k_s, k_b, mu_t, mu_n = prm
+    scratch, ab, piv, gm = work
+    disp, rhs, seg, chord = scratch[1], scratch[2], scratch[7], scratch[8]
     n_nodes = X.shape[0]
-    geometry(X, l0, seg, chord)
-    for i in range(n_nodes):
-        disp[i, 0] = X[i, 0] - base[i, 0]
-        disp[i, 1] = X[i, 1] - base[i, 1]
-    newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
+    stage_residual(path, sub, X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, scratch,
+                    gw)  # fmt: skip
+    stage_matrix(path, sub, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch, gw)
     if not factor_worm(ab, piv):
-        newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
-                      da, db)  # fmt: skip
+        stage_matrix(path, sub, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch,
+                      gw)  # fmt: skip
         if not factor_worm_pivoting(ab, piv):
             return False
     for i in range(n_nodes):
@@ -86,35 +99,35 @@ def _stage_adjoint(X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam, 
         rhs[2 * i + 1] = lam[i, 1]
     solve_worm_transposed(ab, piv, rhs)
     mu = rhs.reshape((n_nodes, 2))
-    moment_force_vjp(seg, chord, l0, mu, gm)
+    lam_base[:] = 0.0
+    if path == SURFACE:
+        surface_moment_vjp(gw[J_], gw[SEG_], gw[CHORD_], gw[N_], l0, mu, gm)
+        add_surface_friction(gw[J_], gw[CHORD_], gw[M_], weights, mu_t, mu_n, mu, lam_base)
+    else:
+        moment_force_vjp(seg, chord, l0, mu, gm)
+        add_friction(chord, mu, weights if path == FLAT else gw[W_], mu_t, mu_n, lam_base)
     for i in range(n_nodes):
         grad_m[i] += c * gm[i]
-    lam_base[:] = 0.0
-    add_friction(chord, mu, weights, mu_t, mu_n, lam_base)
-    for i in range(n_nodes):  # mu_i . D_i disp_i = disp_i . (W D mu)_i / m_i, D symmetric
+    for i in range(n_nodes):  # mu_i . dR_i/dw_i = disp_i . (K mu)_i / w_i, K symmetric
         grad_w[i] -= (disp[i, 0] * lam_base[i, 0] + disp[i, 1] * lam_base[i, 1]) / weights[i]
     return True
 
 
 @njit(cache=True)
-def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t, mu_n, lam,
-                  grad_m, grad_w):  # fmt: skip
+def _step_adjoint(record, record_h, taken, moments, weights, prm, lam, grad_m, grad_w, path,
+                  sub):  # fmt: skip
     """One control step backwards through its ``taken`` recorded SDIRK2 steps: ``lam`` is
     ``dJ/dx`` after the step on entry and before it on exit; ``grad_m, grad_w: (n_nodes,)``
     receive ``dJ/dM`` and ``dJ/dm`` of the step's held moments and friction multipliers.
     False if a matrix cannot be factored."""
     n_nodes = lam.shape[0]
     work = (
-        np.empty((n_nodes - 1, SEG_COLS)),
-        np.empty((n_nodes, CHORD_COLS)),
-        np.empty((n_nodes, 2)),
-        np.empty(2 * n_nodes),
+        stage_scratch(n_nodes),
         np.empty((2 * n_nodes, band_width(BAND, BAND))),
         np.empty(2 * n_nodes, dtype=np.int64),
-        np.empty((3, 2, 2)),
-        np.empty((3, 2, 2)),
         np.empty(n_nodes),
     )
+    gw = surface_scratch(0 if path == FLAT else n_nodes)
     base = np.empty((n_nodes, 2))
     lam_b = np.empty((n_nodes, 2))
     lam_x1 = np.empty((n_nodes, 2))
@@ -127,16 +140,16 @@ def _step_adjoint(record, record_h, taken, moments, weights, l0, k_s, k_b, mu_t,
             for d in range(2):
                 base[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
         # stage 2: X2 solves R(X2; b2), b2 = (1 - RATIO) x0 + RATIO X1
-        if not _stage_adjoint(x2, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam,
-                              grad_m, grad_w, lam_b, work):  # fmt: skip
+        if not _stage_adjoint(x2, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b,
+                              work, path, sub, gw):  # fmt: skip
             return False
         for i in range(n_nodes):
             for d in range(2):
                 lam_x1[i, d] = RATIO * lam_b[i, d]
                 lam[i, d] = (1.0 - RATIO) * lam_b[i, d]
         # stage 1: X1 solves R(X1; x0)
-        if not _stage_adjoint(x1, x0, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, lam_x1,
-                              grad_m, grad_w, lam_b, work):  # fmt: skip
+        if not _stage_adjoint(x1, x0, moments, weights, c, prm, lam_x1, grad_m, grad_w, lam_b,
+                              work, path, sub, gw):  # fmt: skip
             return False
         for i in range(n_nodes):
             for d in range(2):
@@ -152,6 +165,7 @@ def centroid_functional_and_grad(
     friction: np.ndarray | None = None,
     *,
     friction_grad: bool = False,
+    substrate=None,
 ):
     """``J = sum_k weights[k] xbar_k`` along the trajectory of ``moments`` from ``x0``, and
     its exact gradient.
@@ -164,6 +178,8 @@ def centroid_functional_and_grad(
     friction : per-node friction multipliers in (0, 1], held throughout ``(n_nodes,)`` or
         per control step ``(T, n_nodes)``; default 1.
     friction_grad : also return the gradient with respect to the multipliers.
+    substrate : the ground, as in ``step`` (default flat, uniform); ``xbar`` is then the
+        centroid of the chart coordinates (the planar ``x`` under a height field).
 
     Returns
     -------
@@ -194,6 +210,7 @@ def centroid_functional_and_grad(
     x = np.array(x0, dtype=np.float64)
     if x.shape != (n, 2):
         raise ValueError(f"x0 must have shape ({n}, 2), got {x.shape}")
+    path, sub = pack(substrate)
     records, centroid_x = [], [x[:, 0].mean()]
     stats = np.zeros(N_STATS, dtype=np.int64)
     capacity = params.n_substeps
@@ -202,8 +219,8 @@ def centroid_functional_and_grad(
             record = np.empty((capacity, 3, n, 2))
             record_h = np.empty(capacity)
             out = np.empty_like(x)
-            taken = _advance_one(x, full[k], w_node[k], *params.kernel_args, out, stats,
-                                 record, record_h)  # fmt: skip
+            taken = _advance_one(x, full[k], w_node[k], path, sub, *params.kernel_args, out,
+                                 stats, record, record_h)  # fmt: skip
             if taken <= capacity:
                 break
             capacity = 2 * taken
@@ -217,11 +234,12 @@ def centroid_functional_and_grad(
     lam[:, 0] = weights[steps] / n
     grad = np.zeros((steps, n))
     grad_w = np.zeros((steps, n))
-    l0, k_s, k_b = params.rest_length, params.stretch_stiffness, params.bend_stiffness
+    prm = (params.rest_length, params.stretch_stiffness, params.bend_stiffness, params.mu_t,
+           params.mu_n)  # fmt: skip
     for k in range(steps - 1, -1, -1):
         record, record_h, taken = records[k]
-        ok = _step_adjoint(record, record_h, taken, full[k], w_node[k], l0, k_s, k_b,
-                           params.mu_t, params.mu_n, lam, grad[k], grad_w[k])  # fmt: skip
+        ok = _step_adjoint(record, record_h, taken, full[k], w_node[k], prm, lam, grad[k],
+                           grad_w[k], path, sub)  # fmt: skip
         if not ok:
             raise GradientError(f"the Newton matrix of step {k} cannot be factored")
         lam[:, 0] += weights[k] / n
@@ -230,12 +248,14 @@ def centroid_functional_and_grad(
     return value, grad[:, 1:-1], lam, x
 
 
-def displacement_and_grad(params: WormParams, x0, moments, friction=None):
+def displacement_and_grad(params: WormParams, x0, moments, friction=None, substrate=None):
     """The centroid's displacement along +x in body lengths after ``moments: (T, n - 2)``
-    from ``x0``, its gradient ``(T, n - 2)`` and its gradient with respect to ``x0``."""
+    from ``x0``, its gradient ``(T, n - 2)`` and its gradient with respect to ``x0`` (on
+    ``substrate``, as in ``centroid_functional_and_grad``)."""
     steps = np.asarray(moments).shape[0]
     weights = np.zeros(steps + 1)
     weights[0], weights[steps] = -1.0 / params.length, 1.0 / params.length
-    value, grad_m, grad_x0, _ = centroid_functional_and_grad(params, x0, moments, weights,
-                                                             friction)  # fmt: skip
+    value, grad_m, grad_x0, _ = centroid_functional_and_grad(
+        params, x0, moments, weights, friction, substrate=substrate
+    )
     return value, grad_m, grad_x0

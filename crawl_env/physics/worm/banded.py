@@ -236,3 +236,13 @@ def to_band(a: np.ndarray, kl: int, ku: int) -> np.ndarray:
         for c in range(max(0, r - kl), min(n, r + ku + 1)):
             ab[r, c - r + kl] = a[r, c]
     return ab
+
+
+def from_band(ab: np.ndarray, kl: int, ku: int) -> np.ndarray:
+    """The dense matrix of a compact banded one (the inverse of ``to_band``)."""
+    n = ab.shape[0]
+    a = np.zeros((n, n))
+    for r in range(n):
+        for c in range(max(0, r - kl), min(n, r + ku + 1)):
+            a[r, c] = ab[r, c - r + kl]
+    return a

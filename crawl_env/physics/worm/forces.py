@@ -49,7 +49,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from crawl_env.physics.worm.banded import BAND, band_width
+from crawl_env.physics.worm.banded import BAND, band_width, from_band
 
 CHORD_MIN = 0.5  # d_min / l0
 LEVER_MIN = 0.25  # l_min / l0
@@ -99,7 +99,12 @@ def _segment(dx, dy, d_min):
     """Blended length ``s`` of a segment ``d``, ``g`` with ``ds/dd = g d``, and ``tau``
     (``g^2`` on the blended branch, else 0) with ``d(g d)/dd = g I - tau d d^T``... on the
     exact branch ``d(g d)/dd = (I - t t^T) / |d|``."""
-    sq = dx * dx + dy * dy
+    return blended_length(dx * dx + dy * dy, d_min)
+
+
+@njit(cache=True, inline="always")
+def blended_length(sq, d_min):
+    """``_segment`` of a vector of squared length ``sq`` (in any dimension)."""
     if sq >= d_min * d_min:
         norm = np.sqrt(sq)
         return norm, 1.0 / norm, 0.0
@@ -527,8 +532,4 @@ def dense_newton_matrix(x, disp, moments, c, l0, k_s, k_b, mu_t, mu_n, weights=N
         seg, chord, np.asarray(disp, dtype=np.float64), np.asarray(moments, dtype=np.float64),
         weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db,
     )  # fmt: skip
-    dense = np.zeros((2 * n, 2 * n))
-    for r in range(2 * n):
-        for col in range(max(0, r - BAND), min(2 * n, r + BAND + 1)):
-            dense[r, col] = ab[r, col - r + BAND]
-    return dense
+    return from_band(ab, BAND, BAND)

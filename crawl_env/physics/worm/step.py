@@ -55,6 +55,15 @@ the discrete form of ``d/dt sum_i m_i x_i = sum_i (dm_i/dt) x_i``: the friction-
 centroid moves only through the friction's change in time, evaluated at the positions
 where it happens. The new one is the new weights' centroid of the old positions,
 ``sum_i m'_i x_old_i / sum_i m'_i``.
+
+Substrates (``substrate=``, see ``worm.ground``): with a friction field ``m(q)`` the weights
+are ``w_i m(x_i)`` at each stage's solution (its gradient enters the Newton matrix), which
+fixes no centroid; on a surface ``x`` holds the nodes' chart coordinates and each stage
+solves ``K(X)(X - b) = c Q(X)``, the chart's friction matrix against the generalised
+internal force (``worm.surface``). The argument above then holds along every translation
+``e`` of the chart that is a symmetry of the surface with ``G e = e`` (ridges along ``y``,
+a cylinder's axis): ``sum_i w_i e . x_i`` is fixed to round-off under isotropic, uniform
+friction. Flat, uniform ground runs the flat kernels, bit for bit as without a substrate.
 """
 
 from __future__ import annotations
@@ -74,14 +83,15 @@ from crawl_env.physics.worm.banded import (
     factor_worm_pivoting,
     solve_worm,
 )
-from crawl_env.physics.worm.forces import (
-    CHORD_COLS,
-    SEG_COLS,
-    add_friction,
-    add_internal_forces,
-    geometry,
-    newton_matrix,
+from crawl_env.physics.worm.ground import (
+    FLAT,
+    field_weights,
+    pack,
+    stage_matrix,
+    stage_residual,
+    stage_scratch,
 )
+from crawl_env.physics.worm.surface import M_, W_, surface_scratch
 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
@@ -191,14 +201,17 @@ def pad_moments(moments: np.ndarray, n_nodes: int) -> np.ndarray:
     return full
 
 
-def step(params: WormParams, x: np.ndarray, moments: np.ndarray, friction=None):
+def step(params: WormParams, x: np.ndarray, moments: np.ndarray, friction=None,
+         substrate=None):  # fmt: skip
     """Advance every worm of the batch by one control interval ``params.dt``.
 
     Parameters
     ----------
-    x : (batch, n_nodes, 2) positions.
+    x : (batch, n_nodes, 2) positions (chart coordinates on a surface, see ``substrate``).
     moments : (batch, n_segments - 1) bending moments at the interior nodes, held over dt.
     friction : (batch, n_nodes) friction multipliers in (0, 1], default 1 (no lifting).
+    substrate : the ground (``physics.substrate``: None for flat, uniform ground, a preset
+        name, a dict or a ``Substrate``); its friction field multiplies ``friction``.
 
     Returns
     -------
@@ -217,7 +230,7 @@ def step(params: WormParams, x: np.ndarray, moments: np.ndarray, friction=None):
     friction = friction_multipliers(friction, (x.shape[0], params.n_nodes))
     out = np.empty_like(x)
     stats = np.zeros((x.shape[0], N_STATS), dtype=np.int64)
-    advance(params, x, pad_moments(moments, params.n_nodes), friction, out, stats)
+    advance(params, x, pad_moments(moments, params.n_nodes), friction, out, stats, substrate)
     return out, stats
 
 
@@ -234,54 +247,23 @@ def friction_multipliers(friction, shape: tuple[int, ...]) -> np.ndarray:
     return friction
 
 
-def advance(params: WormParams, x, full_moments, friction, out, stats) -> None:
+def advance(params: WormParams, x, full_moments, friction, out, stats, substrate=None) -> None:
     """Kernel entry with caller-owned buffers (the envs' hot path); never raises on a
     failed worm: ``stats[w, FAILED] == 1`` and ``out[w] == x[w]`` flag it.
 
     ``x, out: (batch, n_nodes, 2)``, ``full_moments, friction: (batch, n_nodes)`` float64,
-    ``stats: (batch, N_STATS)`` int64, all C-contiguous (the kernels do not check bounds).
+    ``stats: (batch, N_STATS)`` int64, all C-contiguous (the kernels do not check bounds);
+    ``substrate`` as in ``step`` (packed once per substrate, ``ground.pack``).
     """
     if stats.shape != (x.shape[0], N_STATS) or out.shape != x.shape:
         raise ValueError(f"advance needs stats: (batch, {N_STATS}) and out shaped like x")
+    path, sub = pack(substrate)
     kernel = _advance_parallel if x.shape[0] >= PARALLEL_MIN_BATCH else _advance_serial
-    kernel(x, full_moments, friction, *params.kernel_args, out, stats)
+    kernel(x, full_moments, friction, path, sub, *params.kernel_args, out, stats)
 
 
 @njit(cache=True)
-def _scratch(n_nodes):
-    """Per-worm scratch of the solver, allocated once per control interval; the kernels
-    index the tuple by position, in this order."""
-    return (
-        np.empty((n_nodes, 2)),  # residual
-        np.empty((n_nodes, 2)),  # displacement over the stage
-        np.empty(2 * n_nodes),  # right-hand side / Newton update
-        np.empty((3, 2, 2)),  # d(force)/da of one joint
-        np.empty((3, 2, 2)),  # d(force)/db of one joint
-        np.empty((n_nodes, 2)),  # stage-1 solution
-        np.empty((n_nodes, 2)),  # stage-2 base point
-        np.empty((n_nodes - 1, SEG_COLS)),  # segment geometry of the iterate
-        np.empty((n_nodes, CHORD_COLS)),  # chord tangents of the iterate
-        np.zeros(1),  # Newton matrix coefficient c of the factors in ab (0: none)
-    )
-
-
-@njit(cache=True)
-def _residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work):
-    """Measure ``xn`` into the scratch and set ``res = W D(xn)(xn - base) - c G(xn)``,
-    ``disp = xn - base``; returns ``max |res|``."""
-    res, disp, seg, chord = work[0], work[1], work[7], work[8]
-    geometry(xn, l0, seg, chord)
-    res[:] = 0.0
-    add_internal_forces(seg, chord, moments, l0, k_s, k_b, -c, res)
-    for i in range(xn.shape[0]):
-        disp[i, 0] = xn[i, 0] - base[i, 0]
-        disp[i, 1] = xn[i, 1] - base[i, 1]
-    add_friction(chord, disp, weights, mu_t, mu_n, res)
-    return max_abs(res.ravel())
-
-
-@njit(cache=True)
-def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
+def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path, sub, gw):
     """Solve ``W D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
 
     The matrix is refactored at the current iterate unless the residual has just fallen by
@@ -300,13 +282,12 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
     count factorisations and residual evaluations.
     """
     l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter = prm
-    res, disp, rhs, da, db, seg, chord, lu_coef = (
-        work[0], work[1], work[2], work[3], work[4], work[7], work[8], work[9],
-    )  # fmt: skip
+    res, rhs, lu_coef = work[0], work[2], work[9]
     n_nodes = xn.shape[0]
     previous = 0.0
     for it in range(max_iter + 1):
-        rnorm = _residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
+        rnorm = stage_residual(path, sub, xn, base, moments, weights, c, l0, k_s, k_b, mu_t,
+                                mu_n, work, gw)  # fmt: skip
         budget[2] += 1
         if rnorm <= tol_abs:
             return it
@@ -318,11 +299,11 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
         if stale:
             lu_coef[0] = 0.0
             budget[1] += 1
-            newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
-                          da, db)  # fmt: skip
+            stage_matrix(path, sub, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work,
+                          gw)  # fmt: skip
             if not factor_worm(ab, piv):
-                newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n,
-                              ab, da, db)  # fmt: skip
+                stage_matrix(path, sub, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
+                              work, gw)  # fmt: skip
                 if not factor_worm_pivoting(ab, piv):
                     return -1
             lu_coef[0] = c
@@ -347,7 +328,7 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget):
 
 
 @njit(cache=True)
-def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget):
+def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, sub, gw):
     """One SDIRK2 step of size ``h`` from ``x0`` into ``xn``; returns iterations or -1.
 
     Stage 1: ``W D(X1)(X1 - x0) = gamma h G(X1)``; stage 2: ``W D(X2)(X2 - b) = gamma h
@@ -356,21 +337,21 @@ def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget):
     x1, b = work[5], work[6]
     c = GAMMA * h
     x1[:] = x0
-    it1 = _solve_stage(x0, moments, weights, c, prm, x1, ab, piv, work, budget)
+    it1 = _solve_stage(x0, moments, weights, c, prm, x1, ab, piv, work, budget, path, sub, gw)
     if it1 < 0:
         return -1
     for i in range(x0.shape[0]):
         for d in range(2):
             b[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
             xn[i, d] = x1[i, d]
-    it2 = _solve_stage(b, moments, weights, c, prm, xn, ab, piv, work, budget)
+    it2 = _solve_stage(b, moments, weights, c, prm, xn, ab, piv, work, budget, path, sub, gw)
     return -1 if it2 < 0 else it1 + it2
 
 
 @njit(cache=True)
 def _advance_one(
-    x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
-    max_step_iterations, out, stats, record, record_h,
+    x, moments, weights, path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+    max_halvings, max_step_iterations, out, stats, record, record_h,
 ):  # fmt: skip
     """One control interval of one worm ``x -> out``; ``stats: (N_STATS,)`` (see
     ``step``). On failure ``out`` is left equal to ``x``.
@@ -381,11 +362,16 @@ def _advance_one(
     taken, which exceeds the capacity when the record was too short (it is then partial).
     """
     n_nodes = x.shape[0]
-    work = _scratch(n_nodes)
+    work = stage_scratch(n_nodes)
+    gw = surface_scratch(0 if path == FLAT else n_nodes)
     ab = np.empty((2 * n_nodes, band_width(BAND, BAND)))
     piv = np.empty(2 * n_nodes, dtype=np.int64)
     xn = np.empty((n_nodes, 2))
-    w_min = weights.min()
+    if path == FLAT:
+        w_min = weights.min()
+    else:  # the field where the worm starts
+        field_weights(sub, x, weights, gw[M_], gw[W_])
+        w_min = gw[W_].min()
     prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
     budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one
@@ -399,7 +385,8 @@ def _advance_one(
         while pos < ticks:
             size = ticks >> level
             h = h_nominal * size / ticks
-            it = _sdirk_step(out, moments, weights, h, prm, xn, ab, piv, work, budget)
+            it = _sdirk_step(out, moments, weights, h, prm, xn, ab, piv, work, budget, path,
+                             sub, gw)  # fmt: skip
             if it >= 0:
                 if taken < record_h.shape[0]:
                     record[taken, 0] = out
@@ -432,15 +419,15 @@ def _advance_one(
 
 @njit(cache=True)
 def _advance_serial(
-    x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
-    max_step_iterations, out, stats,
+    x, moments, weights, path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+    max_halvings, max_step_iterations, out, stats,
 ):  # fmt: skip
     """``_advance_one`` for each worm of the batch, on this thread."""
     record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in range(x.shape[0]):
         _advance_one(
-            x[w], moments[w], weights[w], substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
-            max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
+            x[w], moments[w], weights[w], path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol,
+            max_iter, max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
         )  # fmt: skip
 
 
@@ -449,8 +436,8 @@ def _advance_serial(
 # each other's cache entry.
 @njit(cache=True, parallel=True)
 def _advance_parallel(
-    x, moments, weights, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter, max_halvings,
-    max_step_iterations, out, stats,
+    x, moments, weights, path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+    max_halvings, max_step_iterations, out, stats,
 ):  # fmt: skip
     """``_advance_one`` for each worm of the batch, the worms spread over the CPU cores.
 
@@ -460,6 +447,6 @@ def _advance_parallel(
     record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in prange(x.shape[0]):
         _advance_one(
-            x[w], moments[w], weights[w], substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
-            max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
+            x[w], moments[w], weights[w], path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol,
+            max_iter, max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
         )  # fmt: skip

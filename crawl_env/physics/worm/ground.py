@@ -1,0 +1,198 @@
+"""The ground under the worm's solver: which kernels a substrate needs, packed for numba.
+
+Three paths, chosen once per call from the substrate (``pack``):
+
+=============  ===================================================================
+``FLAT``       flat, uniform ground: the flat kernels of ``worm.forces``, untouched
+               (every trajectory on it is what it was before substrates existed)
+``FIELD``      flat ground with a friction field ``m(q)``: the flat forces and Newton
+               matrix with the node weights ``w_i m(q_i)``, plus ``m``'s gradient in
+               the Newton matrix (``add_field_blocks``)
+``SURFACE``    any other surface (with or without a field): ``worm.surface``
+=============  ===================================================================
+
+A field is evaluated where each node is at the end of a stage (inside the implicit step),
+and multiplies the body's own per-node multipliers (lifting).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from numba import njit
+
+from crawl_env.physics.kernels import max_abs
+from crawl_env.physics.substrate import Substrate, as_substrate, friction_at
+from crawl_env.physics.worm.banded import BAND, band_width, from_band
+from crawl_env.physics.worm.forces import (
+    CHORD_COLS,
+    SEG_COLS,
+    _add_block,
+    add_friction,
+    add_internal_forces,
+    geometry,
+    newton_matrix,
+)
+from crawl_env.physics.worm.surface import (
+    DN_,
+    F_,
+    GN_,
+    J_,
+    M_,
+    W_,
+    X_,
+    surface_residual,
+    surface_scratch,
+)
+from crawl_env.physics.worm.surface_matrix import surface_newton_matrix
+
+FLAT, FIELD, SURFACE = range(3)
+
+
+@lru_cache(maxsize=64)
+def _packed(substrate: Substrate) -> tuple[int, tuple]:
+    if substrate.is_trivial:
+        path = FLAT
+    elif substrate.surface.is_flat:
+        path = FIELD
+    else:
+        path = SURFACE
+    parts = tuple(
+        np.ascontiguousarray(p, dtype=np.float64).copy() if isinstance(p, np.ndarray) else int(p)
+        for p in substrate.packed()
+    )
+    return path, parts
+
+
+def pack(substrate=None) -> tuple[int, tuple]:
+    """``(path, sub)`` for the kernels: ``sub = (friction kind, params, table, surface kind,
+    params, table)`` of ``Substrate.packed()`` (the ``substrate=`` keyword's values: None,
+    a preset name, a dict or a ``Substrate``; packed once per substrate)."""
+    return _packed(as_substrate(substrate))
+
+
+@njit(cache=True)
+def field_weights(sub, q, weights, fric, out):
+    """``fric[i] = (m, dm/dx, dm/dy)`` of the field at ``q_i`` and ``out[i] = weights[i] m``,
+    ``q: (n_nodes, 2)``."""
+    for i in range(q.shape[0]):
+        friction_at(sub[0], sub[1], sub[2], q[i, 0], q[i, 1], fric[i])
+        out[i] = weights[i] * fric[i, 0]
+
+
+@njit(cache=True)
+def add_field_blocks(chord, disp, weights, fric, mu_t, mu_n, ab):
+    """Add ``w_i D_i disp_i (grad m_i)^T``, the field's share of ``d(W m D disp)/dq``, to
+    the diagonal blocks of ``ab`` (``chord`` the flat chord tangents of ``worm.forces``)."""
+    dmu = mu_n - mu_t
+    for i in range(disp.shape[0]):
+        tx, ty = chord[i, 0], chord[i, 1]
+        td = dmu * (tx * disp[i, 0] + ty * disp[i, 1])
+        fx = weights[i] * (mu_n * disp[i, 0] - tx * td)
+        fy = weights[i] * (mu_n * disp[i, 1] - ty * td)
+        gx, gy = fric[i, 1], fric[i, 2]
+        _add_block(ab, i, i, 1.0, fx * gx, fx * gy, fy * gx, fy * gy)
+
+
+@njit(cache=True)
+def stage_scratch(n_nodes):
+    """Per-worm scratch of the solver, allocated once per control interval; the kernels
+    index the tuple by position, in this order."""
+    return (
+        np.empty((n_nodes, 2)),  # residual
+        np.empty((n_nodes, 2)),  # displacement over the stage
+        np.empty(2 * n_nodes),  # right-hand side / Newton update
+        np.empty((3, 2, 2)),  # d(force)/da of one joint
+        np.empty((3, 2, 2)),  # d(force)/db of one joint
+        np.empty((n_nodes, 2)),  # stage-1 solution
+        np.empty((n_nodes, 2)),  # stage-2 base point
+        np.empty((n_nodes - 1, SEG_COLS)),  # segment geometry of the iterate
+        np.empty((n_nodes, CHORD_COLS)),  # chord tangents of the iterate
+        np.zeros(1),  # Newton matrix coefficient c of the factors in ab (0: none)
+    )
+
+
+@njit(cache=True)
+def flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work):
+    """Measure ``xn`` into the scratch and set ``res = W D(xn)(xn - base) - c G(xn)``,
+    ``disp = xn - base``; returns ``max |res|``."""
+    res, disp, seg, chord = work[0], work[1], work[7], work[8]
+    geometry(xn, l0, seg, chord)
+    res[:] = 0.0
+    add_internal_forces(seg, chord, moments, l0, k_s, k_b, -c, res)
+    for i in range(xn.shape[0]):
+        disp[i, 0] = xn[i, 0] - base[i, 0]
+        disp[i, 1] = xn[i, 1] - base[i, 1]
+    add_friction(chord, disp, weights, mu_t, mu_n, res)
+    return max_abs(res.ravel())
+
+
+@njit(cache=True)
+def stage_residual(path, sub, xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work,
+                    gw):  # fmt: skip
+    """``flat_residual`` on the substrate's path (``ground``): on flat, uniform ground the flat
+    one itself; with a field, the flat one with the weights ``w_i m(x_i)``."""
+    if path == FLAT:
+        return flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
+    if path == FIELD:
+        field_weights(sub, xn, weights, gw[M_], gw[W_])
+        return flat_residual(xn, base, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, work)
+    return surface_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub,
+                            work[0], work[1], gw)  # fmt: skip
+
+
+@njit(cache=True)
+def stage_matrix(path, sub, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work, gw):
+    """The Newton matrix of ``stage_residual`` at the iterate it measured last."""
+    disp, da, db, seg, chord = work[1], work[3], work[4], work[7], work[8]
+    if path == FLAT:
+        newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
+    elif path == FIELD:
+        newton_matrix(seg, chord, disp, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
+        add_field_blocks(chord, disp, weights, gw[M_], mu_t, mu_n, ab)
+    else:
+        surface_newton_matrix(xn, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub, gw,
+                              ab)  # fmt: skip
+
+
+# -- allocating wrappers, one worm: references for tests and diagnostics --
+
+
+def dense_stage(params, q, base, moments, weights, c, substrate=None):
+    """The stage residual ``R(q): (n_nodes, 2)`` on ``substrate`` and its Newton matrix
+    ``dR/dq: (2 n_nodes, 2 n_nodes)``, dense; ``q, base: (n_nodes, 2)``, per-node ``moments,
+    weights: (n_nodes,)``, ``params`` a ``WormParams``."""
+    path, sub = pack(substrate)
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    n = q.shape[0]
+    work, gw = stage_scratch(n), surface_scratch(0 if path == FLAT else n)
+    args = (params.rest_length, params.stretch_stiffness, params.bend_stiffness, params.mu_t,
+            params.mu_n)  # fmt: skip
+    moments = np.asarray(moments, dtype=np.float64)
+    weights = np.asarray(weights, dtype=np.float64)
+    base = np.ascontiguousarray(base, dtype=np.float64)
+    stage_residual(path, sub, q, base, moments, weights, c, *args, work, gw)
+    ab = np.empty((2 * n, band_width(BAND, BAND)))
+    stage_matrix(path, sub, q, moments, weights, c, *args, ab, work, gw)
+    return work[0].copy(), from_band(ab, BAND, BAND)
+
+
+def surface_force_terms(params, q, moments, substrate) -> dict:
+    """The internal forces of one worm ``q: (n_nodes, 2)`` on a surface, per-node ``moments:
+    (n_nodes,)``: ``X`` its 3-D nodes, ``F`` the 3-D forces and ``g`` the bending energy's
+    normal gradient (``(n_nodes, 3)`` each), ``Q = J^T F - dn^T g`` the chart's ``(n_nodes,
+    2)``."""
+    path, sub = pack(substrate)
+    if path != SURFACE:
+        raise ValueError(f"surface_force_terms needs a curved surface, got {substrate!r}")
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    n = q.shape[0]
+    work, gw = stage_scratch(n), surface_scratch(n)
+    args = (params.rest_length, params.stretch_stiffness, params.bend_stiffness, params.mu_t,
+            params.mu_n)  # fmt: skip
+    moments = np.asarray(moments, dtype=np.float64)
+    residual = np.empty((n, 2))
+    surface_residual(q, q, moments, np.ones(n), -1.0, *args, sub, residual, work[1], gw)
+    return {"X": gw[X_].copy(), "F": gw[F_].copy(), "g": gw[GN_].copy(), "Q": residual,
+            "J": gw[J_].copy(), "dn": gw[DN_].copy()}  # fmt: skip

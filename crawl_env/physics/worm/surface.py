@@ -1,0 +1,228 @@
+"""The worm on a surface: its forces in 3-D, friction in the tangent plane, the stage
+residual and its Newton matrix in the surface's chart (numba kernels, one worm).
+
+The state is the chart coordinates ``q: (n_nodes, 2)`` of the nodes; node ``i`` is at
+``X_i = X(q_i)`` with ``J_i = dX/dq`` and the unit normal ``n_i`` (``substrate.surface_at``,
+``substrate.normal_at``). The model, which is the flat one on the plane:
+
+* **Stretching** uses the 3-D chords ``d_j = X_{j+1} - X_j`` (blended lengths as on the plane).
+* **Bending is measured within the tangent plane**: ``sin(theta_i) = n_i . (a x b) / (s_a
+  s_b)``, ``a = X_i - X_{i-1}``, ``b = X_{i+1} - X_i``, the turn of the chain about the
+  surface normal at the joint (the chords' 3-D lengths normalise it). A discrete geodesic
+  (``a``, ``b`` and ``n_i`` coplanar) is stress-free: the reset (``placement``).
+* **Moments** are the paper's three forces with the normal at the joint as the reference
+  normal: with ``t_i`` the chord ``x_{i+1} - x_{i-1}`` projected onto the tangent plane at
+  ``X_i`` (unit, blended as on the plane) and ``nrm = n_i x t_i``, ``f- = -M/(2 l-) nrm`` at
+  ``i-1``, ``f+ = -M/(2 l+) nrm`` at ``i+1``, ``-(f- + f+)`` at ``i``, ``l-, l+`` the chords'
+  components along ``t_i``. They sum to zero; their torque is not zero on a curved surface:
+  it is ``(M/2)(a.n_i / l- - b.n_i / l+) t_i`` (for long lever arms), a twist about the body
+  axis of ``(M/2) kappa_n l0`` to leading order, ``kappa_n`` the surface's normal curvature
+  along the body (the joint sits above its chord by ``kappa_n l0^2 / 2``).
+  (No three forces normal to the chord in the tangent plane can avoid it: the joint sits
+  off the chord along the normal.)
+* **Friction** acts in the tangent plane: ``-w_i m(q_i) (mu_t t_i t_i^T + mu_n (P_i - t_i
+  t_i^T)) V_i``, ``V_i = J_i dq_i/dt``, ``P_i`` the tangent projector; in the chart it is
+  ``-K_i dq_i/dt``, ``K_i = w_i m_i (mu_n G_i - (mu_n - mu_t) tau_i tau_i^T)``, ``G_i = J_i^T
+  J_i`` the metric, ``tau_i = J_i^T t_i``. The normal reaction holds the body on the surface.
+
+The generalised internal force is ``Q_i = J_i^T F_i - dn_i^T g_i``: the 3-D forces ``F``
+(springs, bending at fixed normals, moments) projected onto the chart, and the bending
+energy's dependence on the normal, ``g_i = dPhi/dn_i``. Each stage of the step solves
+``K(X)(X - b) = c Q(X)`` (see ``step``); its Newton matrix is exact: with ``H`` and ``ddn``
+(the chart's and the normal's second derivatives) it is the Jacobian of the residual, which
+the adjoint needs.
+
+Where a translation of ``q`` is a symmetry of the surface with ``G e = e`` (ridges along
+``y``: ``e = e_y``; the cylinder's axis), ``e . sum_i Q_i`` is the net 3-D force along it and
+vanishes, and so do the column sums of the Newton matrix along it: ``sum_i w_i e . q_i`` is
+kept to round-off under isotropic, uniform friction, as on the plane.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from crawl_env.physics.kernels import max_abs
+from crawl_env.physics.substrate import friction_at, normal_at, surface_at
+from crawl_env.physics.worm.forces import (
+    CHORD_MIN,
+    LEVER_MIN,
+    SEGMENT_MIN,
+    _lever,
+    blended_length,
+)
+
+SEG3_COLS = 7  # a segment: dx, dy, dz, s (blended length), g (ds/dd = g d), tau, 1/s^2
+CHORD3_COLS = 9  # a node: t (3, unit, tangent), s and g of the projected chord, d.n, d (3)
+# the per-worm scratch of ``surface_scratch``, by position
+X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_, JOINT_, LEFT_, W_ = range(14)
+
+
+@njit(cache=True)
+def surface_scratch(n_nodes):
+    """The arrays a surface step measures into, indexed by the constants above: ``X, J, H``,
+    the normal and its two derivatives, the friction field's ``(m, dm/dx, dm/dy)``, the
+    segments and chords, the 3-D forces ``F``, the normal gradient ``g``, and two scratch
+    arrays of the Newton matrix. ``n_nodes = 0`` gives empty arrays (flat ground)."""
+    return (
+        np.empty((n_nodes, 3)),
+        np.empty((n_nodes, 3, 2)),
+        np.empty((n_nodes, 3, 2, 2)),
+        np.empty((n_nodes, 3)),
+        np.empty((n_nodes, 3, 2)),
+        np.empty((n_nodes, 3, 2, 2)),
+        np.empty((n_nodes, 3)),
+        np.empty((max(n_nodes - 1, 0), SEG3_COLS)),
+        np.empty((n_nodes, CHORD3_COLS)),
+        np.empty((n_nodes, 3)),
+        np.empty((n_nodes, 3)),
+        np.empty((4, 3, 3, 3)),
+        np.empty((3, 2, 3)),
+        np.empty(n_nodes),
+    )
+
+
+@njit(cache=True)
+def measure_surface(q, l0, sub, gw, order):
+    """The chart at every node (``order = 2`` also gives ``ddn``), the friction field, the
+    3-D segments and the tangent-plane chords of ``q: (n_nodes, 2)`` into ``gw``."""
+    fk, fp, ft, sk, sp, st = sub
+    X, J, H, nrm, dn, ddn, fric, seg, chord = gw[:9]
+    n_nodes = q.shape[0]
+    for i in range(n_nodes):
+        surface_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i])
+        normal_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i], order, nrm[i], dn[i], ddn[i])
+        friction_at(fk, fp, ft, q[i, 0], q[i, 1], fric[i])
+    seg_min = SEGMENT_MIN * l0
+    for j in range(n_nodes - 1):
+        sq = 0.0
+        for a in range(3):
+            seg[j, a] = X[j + 1, a] - X[j, a]
+            sq += seg[j, a] * seg[j, a]
+        s, g, tau = blended_length(sq, seg_min)
+        seg[j, 3], seg[j, 4], seg[j, 5], seg[j, 6] = s, g, tau, 1.0 / (s * s)
+    d_min = CHORD_MIN * l0
+    for i in range(n_nodes):
+        lo = 0 if i == 0 else i - 1
+        hi = n_nodes - 2 if i == n_nodes - 1 else i
+        along = 0.0
+        for a in range(3):
+            chord[i, 6 + a] = seg[lo, a] + (seg[hi, a] if hi != lo else 0.0)
+            along += chord[i, 6 + a] * nrm[i, a]
+        sq = 0.0
+        for a in range(3):
+            e = chord[i, 6 + a] - along * nrm[i, a]
+            chord[i, a] = e
+            sq += e * e
+        s, g, _ = blended_length(sq, d_min)
+        for a in range(3):
+            chord[i, a] /= s
+        chord[i, 3], chord[i, 4], chord[i, 5] = s, g, along
+
+
+@njit(cache=True, inline="always")
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True)
+def surface_forces(seg, chord, nrm, moments, l0, k_s, k_b, F, gn):
+    """The 3-D internal forces ``F: (n_nodes, 3)`` (springs, bending at fixed normals,
+    moments) and the bending energy's normal gradient ``gn: (n_nodes, 3)``, both set."""
+    n_nodes = F.shape[0]
+    F[:] = 0.0
+    gn[:] = 0.0
+    for j in range(n_nodes - 1):
+        f = 2.0 * k_s * (seg[j, 3] - l0) * seg[j, 4]
+        for a in range(3):
+            F[j, a] += f * seg[j, a]
+            F[j + 1, a] -= f * seg[j, a]
+    l_min = LEVER_MIN * l0
+    for i in range(1, n_nodes - 1):
+        a, b, n = seg[i - 1], seg[i], nrm[i]
+        u = _cross(b[0], b[1], b[2], n[0], n[1], n[2])
+        w = _cross(n[0], n[1], n[2], a[0], a[1], a[2])
+        z = _cross(a[0], a[1], a[2], b[0], b[1], b[2])
+        c = n[0] * z[0] + n[1] * z[1] + n[2] * z[2]
+        ca = c * a[3] * a[4] * a[6]
+        cb = c * b[3] * b[4] * b[6]
+        cg = 2.0 * k_b * c * a[6] * b[6]
+        for k in range(3):
+            fa = cg * (u[k] - ca * a[k])
+            fb = cg * (w[k] - cb * b[k])
+            F[i - 1, k] += fa
+            F[i, k] += fb - fa
+            F[i + 1, k] -= fb
+            gn[i, k] += cg * z[k]
+        m = moments[i]
+        if m == 0.0:
+            continue
+        t = chord[i]
+        nv = _cross(n[0], n[1], n[2], t[0], t[1], t[2])
+        psi_m, _, phi_m, _ = _lever(a[0] * t[0] + a[1] * t[1] + a[2] * t[2], l_min)
+        psi_p, _, phi_p, _ = _lever(b[0] * t[0] + b[1] * t[1] + b[2] * t[2], l_min)
+        cm = -0.5 * m * psi_m * phi_p
+        cp = -0.5 * m * psi_p * phi_m
+        for k in range(3):
+            F[i - 1, k] -= cm * nv[k]
+            F[i + 1, k] -= cp * nv[k]
+            F[i, k] += (cm + cp) * nv[k]
+
+
+@njit(cache=True)
+def add_surface_friction(J, chord, fric, weights, mu_t, mu_n, v, out):
+    """Add ``K_i v_i`` to ``out: (n_nodes, 2)``, ``K_i = w_i m_i (mu_n J^T J - (mu_n - mu_t)
+    tau tau^T)``, ``tau = J_i^T t_i``, for chart vectors ``v: (n_nodes, 2)``."""
+    dmu = mu_n - mu_t
+    for i in range(out.shape[0]):
+        wm = weights[i] * fric[i, 0]
+        V0 = J[i, 0, 0] * v[i, 0] + J[i, 0, 1] * v[i, 1]
+        V1 = J[i, 1, 0] * v[i, 0] + J[i, 1, 1] * v[i, 1]
+        V2 = J[i, 2, 0] * v[i, 0] + J[i, 2, 1] * v[i, 1]
+        tv = dmu * (chord[i, 0] * V0 + chord[i, 1] * V1 + chord[i, 2] * V2)
+        for b in range(2):
+            jv = J[i, 0, b] * V0 + J[i, 1, b] * V1 + J[i, 2, b] * V2
+            tau = J[i, 0, b] * chord[i, 0] + J[i, 1, b] * chord[i, 1] + J[i, 2, b] * chord[i, 2]
+            out[i, b] += wm * (mu_n * jv - tau * tv)
+
+
+@njit(cache=True)
+def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub, res, disp,
+                     gw):  # fmt: skip
+    """Measure ``q`` into ``gw`` and set ``res = K(q)(q - base) - c Q(q)``, ``disp = q -
+    base``; returns ``max |res|``."""
+    measure_surface(q, l0, sub, gw, 1)
+    J, dn, F, gn = gw[J_], gw[DN_], gw[F_], gw[GN_]
+    surface_forces(gw[SEG_], gw[CHORD_], gw[N_], moments, l0, k_s, k_b, F, gn)
+    for i in range(q.shape[0]):
+        for b in range(2):
+            disp[i, b] = q[i, b] - base[i, b]
+            generalised = 0.0
+            for a in range(3):
+                generalised += J[i, a, b] * F[i, a] - dn[i, a, b] * gn[i, a]
+            res[i, b] = -c * generalised
+    add_surface_friction(J, gw[CHORD_], gw[M_], weights, mu_t, mu_n, disp, res)
+    return max_abs(res.ravel())
+
+
+@njit(cache=True)
+def surface_moment_vjp(J, seg, chord, nrm, l0, v, out):
+    """``out[i] = (dQ/dM_i) . v`` for every interior node ``i`` (``Q`` is linear in the
+    moments), ``v: (n_nodes, 2)`` a chart vector field; ``out: (n_nodes,)``, ends zero."""
+    n_nodes = v.shape[0]
+    l_min = LEVER_MIN * l0
+    out[0] = 0.0
+    out[n_nodes - 1] = 0.0
+    for i in range(1, n_nodes - 1):
+        a, b, n, t = seg[i - 1], seg[i], nrm[i], chord[i]
+        nv = _cross(n[0], n[1], n[2], t[0], t[1], t[2])
+        psi_m, _, phi_m, _ = _lever(a[0] * t[0] + a[1] * t[1] + a[2] * t[2], l_min)
+        psi_p, _, phi_p, _ = _lever(b[0] * t[0] + b[1] * t[1] + b[2] * t[2], l_min)
+        cm = -0.5 * psi_m * phi_p
+        cp = -0.5 * psi_p * phi_m
+        total = 0.0
+        for r, coef in ((i - 1, -cm), (i + 1, -cp), (i, cm + cp)):
+            for k in range(3):
+                total += coef * nv[k] * (J[r, k, 0] * v[r, 0] + J[r, k, 1] * v[r, 1])
+        out[i] = total
