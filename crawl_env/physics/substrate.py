@@ -52,6 +52,7 @@ from crawl_env.physics.checks import check_int, check_real
 UNIFORM, STRIPES, GRADIENT, PATCHES, TEXTURE, GRID = range(6)
 PLANE, WASHBOARD, RATCHET, TERRAIN, CYLINDER, SPHERE = range(6)
 SCALE = 1e6  # lengths and wave numbers lie in [1 / SCALE, SCALE], as every keyword
+FRICTION_PARAMS, SURFACE_PARAMS = 4, 5  # the lengths of the packed parameter vectors
 EMPTY = np.zeros((0, 4))
 
 
@@ -326,33 +327,41 @@ def normal_at(kind, params, table, qx, qy, X, J, H, order, n, dn, ddn):
     _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn):
     """``normal_at`` of a height field: ``n = N / |N|``, ``N = (-h_x, -h_y, 1)``."""
-    N = (-J[2, 0], -J[2, 1], 1.0)
-    inv = 1.0 / math.sqrt(N[0] * N[0] + N[1] * N[1] + 1.0)
-    for a in range(3):
-        n[a] = N[a] * inv
+    hx, hy, hxx, hxy, hyy = J[2, 0], J[2, 1], H[2, 0, 0], H[2, 0, 1], H[2, 1, 1]
+    inv = 1.0 / math.sqrt(hx * hx + hy * hy + 1.0)
+    n[0], n[1], n[2] = -hx * inv, -hy * inv, inv
     # N_b = -(h_xb, h_yb, 0); dn_b = (N_b - n (n . N_b)) / |N|
-    dN = ((-H[2, 0, 0], -H[2, 0, 1]), (-H[2, 1, 0], -H[2, 1, 1]), (0.0, 0.0))
-    n_dN = (n[0] * dN[0][0] + n[1] * dN[1][0], n[0] * dN[0][1] + n[1] * dN[1][1])
-    for b in range(2):
-        for a in range(3):
-            dn[a, b] = (dN[a][b] - n[a] * n_dN[b]) * inv
+    dN = ((-hxx, -hxy), (-hxy, -hyy), (0.0, 0.0))
+    p0 = n[0] * dN[0][0] + n[1] * dN[1][0]
+    p1 = n[0] * dN[0][1] + n[1] * dN[1][1]
+    dn[0, 0], dn[1, 0], dn[2, 0] = (
+        (dN[0][0] - n[0] * p0) * inv,
+        (dN[1][0] - n[1] * p0) * inv,
+        -n[2] * p0 * inv,
+    )
+    dn[0, 1], dn[1, 1], dn[2, 1] = (
+        (dN[0][1] - n[0] * p1) * inv,
+        (dN[1][1] - n[1] * p1) * inv,
+        -n[2] * p1 * inv,
+    )
     if order < 2:
         return
     hxxx, hxxy, hxyy, hyyy = _height_third(kind, params, table, qx, qy)
-    third = (((hxxx, hxxy), (hxxy, hxyy)), ((hxxy, hxyy), (hxyy, hyyy)))
     for b in range(2):
         for g in range(2):
             # ddn_bg = [N_bg - n (n . N_bg + dn_g . N_b) - dn_g (n . N_b) - dn_b (n . N_g)]
-            # / |N|, with N_bg = -(h_xbg, h_ybg, 0)
-            nbg = (-third[0][b][g], -third[1][b][g], 0.0)
-            across = n[0] * nbg[0] + n[1] * nbg[1] + dn[0, g] * dN[0][b] + dn[1, g] * dN[1][b]
-            for a in range(3):
-                ddn[a, b, g] = (
-                    nbg[a] - n[a] * across - dn[a, g] * n_dN[b] - dn[a, b] * n_dN[g]
-                ) * inv
+            # / |N|, with N_bg = -(h_xbg, h_ybg, 0) (symmetric: it depends on b + g)
+            ys = b + g
+            tx = -(hxxx if ys == 0 else (hxxy if ys == 1 else hxyy))
+            ty = -(hxxy if ys == 0 else (hxyy if ys == 1 else hyyy))
+            pb, pg = (p0 if b == 0 else p1), (p0 if g == 0 else p1)
+            across = n[0] * tx + n[1] * ty + dn[0, g] * dN[0][b] + dn[1, g] * dN[1][b]
+            ddn[0, b, g] = (tx - n[0] * across - dn[0, g] * pb - dn[0, b] * pg) * inv
+            ddn[1, b, g] = (ty - n[1] * across - dn[1, g] * pb - dn[1, b] * pg) * inv
+            ddn[2, b, g] = (-n[2] * across - dn[2, g] * pb - dn[2, b] * pg) * inv
 
 
 @njit(cache=True)
@@ -361,6 +370,20 @@ def _normals_many(kind, params, table, q, n, dn, ddn):
     for i in range(q.shape[0]):
         surface_at(kind, params, table, q[i, 0], q[i, 1], X, J, H)
         normal_at(kind, params, table, q[i, 0], q[i, 1], X, J, H, 2, n[i], dn[i], ddn[i])
+
+
+@njit(cache=True, inline="always")
+def unpack(ground):
+    """``(friction kind, params, table, surface kind, params, table)`` of a
+    ``Substrate.kernel_array()`` (views into it)."""
+    fk, sk = int(ground[0]), int(ground[1])
+    fr, fc, sr, sc = int(ground[2]), int(ground[3]), int(ground[4]), int(ground[5])
+    o = 6 + FRICTION_PARAMS + SURFACE_PARAMS
+    ft = ground[o : o + fr * fc].reshape((fr, fc))
+    st = ground[o + fr * fc : o + fr * fc + sr * sc].reshape((sr, sc))
+    fp = ground[6 : 6 + FRICTION_PARAMS]
+    sp = ground[6 + FRICTION_PARAMS : 6 + FRICTION_PARAMS + SURFACE_PARAMS]
+    return fk, fp, ft, sk, sp, st
 
 
 @njit(cache=True)
@@ -827,6 +850,16 @@ class Substrate:
     def packed(self) -> tuple:
         """``(friction kind, params, table, surface kind, params, table)`` for the kernels."""
         return (*self.friction.packed(), *self.surface.packed())
+
+    def kernel_array(self) -> np.ndarray:
+        """``packed()`` as one float64 vector (a kernel argument that costs one array to pass):
+        both kinds, both tables' shapes, the friction's 4 and the surface's 5 parameters,
+        then both tables; ``unpack`` reads it back."""
+        fk, fp, ft, sk, sp, st = self.packed()
+        if fp.shape != (FRICTION_PARAMS,) or sp.shape != (SURFACE_PARAMS,):
+            raise ValueError(f"packed parameters must be 4 and 5, got {fp.shape}, {sp.shape}")
+        head = [fk, sk, *ft.shape, *st.shape]
+        return np.concatenate([np.asarray(head, float), fp, sp, ft.ravel(), st.ravel()])
 
 
 def _part(value, presets: dict, base: type, what: str):

@@ -41,6 +41,7 @@ from crawl_env.physics.worm.banded import (
 )
 from crawl_env.physics.worm.forces import add_friction, moment_force_vjp
 from crawl_env.physics.worm.ground import (
+    FIELD,
     FLAT,
     SURFACE,
     pack,
@@ -66,6 +67,7 @@ from crawl_env.physics.worm.surface import (
     SEG_,
     W_,
     add_surface_friction,
+    scratch_views,
     surface_moment_vjp,
     surface_scratch,
 )
@@ -77,7 +79,7 @@ class GradientError(RuntimeError):
 
 @njit(cache=True)
 def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_base, work,
-                   path, sub, gw):  # fmt: skip
+                   path, ground, gw):  # fmt: skip
     """One stage backwards: ``lam = dJ/dX`` in; ``grad_m += c (dG/dM)^T mu``,
     ``grad_w -= mu_i . dR_i/dm_i`` and ``lam_base = K(X) mu`` (``dJ/db``) out, ``mu =
     R_X^{-T} lam``; ``K`` the friction matrix of the substrate's path. False if the Newton
@@ -86,11 +88,11 @@ def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b
     scratch, ab, piv, gm = work
     disp, rhs, seg, chord = scratch[1], scratch[2], scratch[7], scratch[8]
     n_nodes = X.shape[0]
-    stage_residual(path, sub, X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, scratch,
+    stage_residual(path, ground, X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, scratch,
                     gw)  # fmt: skip
-    stage_matrix(path, sub, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch, gw)
+    stage_matrix(path, ground, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch, gw)
     if not factor_worm(ab, piv):
-        stage_matrix(path, sub, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch,
+        stage_matrix(path, ground, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch,
                       gw)  # fmt: skip
         if not factor_worm_pivoting(ab, piv):
             return False
@@ -101,11 +103,15 @@ def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b
     mu = rhs.reshape((n_nodes, 2))
     lam_base[:] = 0.0
     if path == SURFACE:
-        surface_moment_vjp(gw[J_], gw[SEG_], gw[CHORD_], gw[N_], l0, mu, gm)
-        add_surface_friction(gw[J_], gw[CHORD_], gw[M_], weights, mu_t, mu_n, mu, lam_base)
+        v = scratch_views(gw, n_nodes)
+        surface_moment_vjp(v[J_], v[SEG_], v[CHORD_], v[N_], l0, mu, gm)
+        add_surface_friction(v[J_], v[CHORD_], v[M_], weights, mu_t, mu_n, mu, lam_base)
+    elif path == FIELD:
+        moment_force_vjp(seg, chord, l0, mu, gm)
+        add_friction(chord, mu, scratch_views(gw, n_nodes)[W_], mu_t, mu_n, lam_base)
     else:
         moment_force_vjp(seg, chord, l0, mu, gm)
-        add_friction(chord, mu, weights if path == FLAT else gw[W_], mu_t, mu_n, lam_base)
+        add_friction(chord, mu, weights, mu_t, mu_n, lam_base)
     for i in range(n_nodes):
         grad_m[i] += c * gm[i]
     for i in range(n_nodes):  # mu_i . dR_i/dw_i = disp_i . (K mu)_i / w_i, K symmetric
@@ -115,7 +121,7 @@ def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b
 
 @njit(cache=True)
 def _step_adjoint(record, record_h, taken, moments, weights, prm, lam, grad_m, grad_w, path,
-                  sub):  # fmt: skip
+                  ground):  # fmt: skip
     """One control step backwards through its ``taken`` recorded SDIRK2 steps: ``lam`` is
     ``dJ/dx`` after the step on entry and before it on exit; ``grad_m, grad_w: (n_nodes,)``
     receive ``dJ/dM`` and ``dJ/dm`` of the step's held moments and friction multipliers.
@@ -141,7 +147,7 @@ def _step_adjoint(record, record_h, taken, moments, weights, prm, lam, grad_m, g
                 base[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
         # stage 2: X2 solves R(X2; b2), b2 = (1 - RATIO) x0 + RATIO X1
         if not _stage_adjoint(x2, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b,
-                              work, path, sub, gw):  # fmt: skip
+                              work, path, ground, gw):  # fmt: skip
             return False
         for i in range(n_nodes):
             for d in range(2):
@@ -149,7 +155,7 @@ def _step_adjoint(record, record_h, taken, moments, weights, prm, lam, grad_m, g
                 lam[i, d] = (1.0 - RATIO) * lam_b[i, d]
         # stage 1: X1 solves R(X1; x0)
         if not _stage_adjoint(x1, x0, moments, weights, c, prm, lam_x1, grad_m, grad_w, lam_b,
-                              work, path, sub, gw):  # fmt: skip
+                              work, path, ground, gw):  # fmt: skip
             return False
         for i in range(n_nodes):
             for d in range(2):
@@ -210,7 +216,7 @@ def centroid_functional_and_grad(
     x = np.array(x0, dtype=np.float64)
     if x.shape != (n, 2):
         raise ValueError(f"x0 must have shape ({n}, 2), got {x.shape}")
-    path, sub = pack(substrate)
+    path, ground = pack(substrate)
     records, centroid_x = [], [x[:, 0].mean()]
     stats = np.zeros(N_STATS, dtype=np.int64)
     capacity = params.n_substeps
@@ -219,7 +225,7 @@ def centroid_functional_and_grad(
             record = np.empty((capacity, 3, n, 2))
             record_h = np.empty(capacity)
             out = np.empty_like(x)
-            taken = _advance_one(x, full[k], w_node[k], path, sub, *params.kernel_args, out,
+            taken = _advance_one(x, full[k], w_node[k], path, ground, *params.kernel_args, out,
                                  stats, record, record_h)  # fmt: skip
             if taken <= capacity:
                 break
@@ -239,7 +245,7 @@ def centroid_functional_and_grad(
     for k in range(steps - 1, -1, -1):
         record, record_h, taken = records[k]
         ok = _step_adjoint(record, record_h, taken, full[k], w_node[k], prm, lam, grad[k],
-                           grad_w[k], path, sub)  # fmt: skip
+                           grad_w[k], path, ground)  # fmt: skip
         if not ok:
             raise GradientError(f"the Newton matrix of step {k} cannot be factored")
         lam[:, 0] += weights[k] / n

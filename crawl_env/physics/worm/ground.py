@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from crawl_env.physics.kernels import max_abs
-from crawl_env.physics.substrate import Substrate, as_substrate, friction_at
+from crawl_env.physics.substrate import Substrate, as_substrate, friction_at, unpack
 from crawl_env.physics.worm.banded import BAND, band_width, from_band
 from crawl_env.physics.worm.forces import (
     CHORD_COLS,
@@ -42,6 +42,7 @@ from crawl_env.physics.worm.surface import (
     M_,
     W_,
     X_,
+    scratch_views,
     surface_residual,
     surface_scratch,
 )
@@ -51,33 +52,30 @@ FLAT, FIELD, SURFACE = range(3)
 
 
 @lru_cache(maxsize=64)
-def _packed(substrate: Substrate) -> tuple[int, tuple]:
+def _packed(substrate: Substrate) -> tuple[int, np.ndarray]:
     if substrate.is_trivial:
         path = FLAT
     elif substrate.surface.is_flat:
         path = FIELD
     else:
         path = SURFACE
-    parts = tuple(
-        np.ascontiguousarray(p, dtype=np.float64).copy() if isinstance(p, np.ndarray) else int(p)
-        for p in substrate.packed()
-    )
-    return path, parts
+    return path, substrate.kernel_array()  # shared by every call: the kernels only read it
 
 
-def pack(substrate=None) -> tuple[int, tuple]:
-    """``(path, sub)`` for the kernels: ``sub = (friction kind, params, table, surface kind,
-    params, table)`` of ``Substrate.packed()`` (the ``substrate=`` keyword's values: None,
-    a preset name, a dict or a ``Substrate``; packed once per substrate)."""
+def pack(substrate=None) -> tuple[int, np.ndarray]:
+    """``(path, ground)`` for the kernels: ``ground = Substrate.kernel_array()`` (the
+    ``substrate=`` keyword's values: None, a preset name, a dict or a ``Substrate``; packed
+    once per substrate)."""
     return _packed(as_substrate(substrate))
 
 
 @njit(cache=True)
-def field_weights(sub, q, weights, fric, out):
+def field_weights(ground, q, weights, fric, out):
     """``fric[i] = (m, dm/dx, dm/dy)`` of the field at ``q_i`` and ``out[i] = weights[i] m``,
     ``q: (n_nodes, 2)``."""
+    fk, fp, ft, _, _, _ = unpack(ground)
     for i in range(q.shape[0]):
-        friction_at(sub[0], sub[1], sub[2], q[i, 0], q[i, 1], fric[i])
+        friction_at(fk, fp, ft, q[i, 0], q[i, 1], fric[i])
         out[i] = weights[i] * fric[i, 0]
 
 
@@ -128,42 +126,44 @@ def flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
     return max_abs(res.ravel())
 
 
-@njit(cache=True)
-def stage_residual(path, sub, xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work,
-                    gw):  # fmt: skip
+@njit(cache=True, inline="always")
+def stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work,
+                   gw):  # fmt: skip
     """``flat_residual`` on the substrate's path (``ground``): on flat, uniform ground the flat
     one itself; with a field, the flat one with the weights ``w_i m(x_i)``."""
     if path == FLAT:
         return flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
     if path == FIELD:
-        field_weights(sub, xn, weights, gw[M_], gw[W_])
-        return flat_residual(xn, base, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, work)
-    return surface_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub,
+        v = scratch_views(gw, xn.shape[0])
+        field_weights(ground, xn, weights, v[M_], v[W_])
+        return flat_residual(xn, base, moments, v[W_], c, l0, k_s, k_b, mu_t, mu_n, work)
+    return surface_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground,
                             work[0], work[1], gw)  # fmt: skip
 
 
-@njit(cache=True)
-def stage_matrix(path, sub, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work, gw):
+@njit(cache=True, inline="always")
+def stage_matrix(path, ground, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work, gw):
     """The Newton matrix of ``stage_residual`` at the iterate it measured last."""
     disp, da, db, seg, chord = work[1], work[3], work[4], work[7], work[8]
     if path == FLAT:
         newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
     elif path == FIELD:
-        newton_matrix(seg, chord, disp, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
-        add_field_blocks(chord, disp, weights, gw[M_], mu_t, mu_n, ab)
+        v = scratch_views(gw, xn.shape[0])
+        newton_matrix(seg, chord, disp, moments, v[W_], c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
+        add_field_blocks(chord, disp, weights, v[M_], mu_t, mu_n, ab)
     else:
-        surface_newton_matrix(xn, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub, gw,
-                              ab)  # fmt: skip
+        surface_newton_matrix(xn, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground,
+                              gw, ab)  # fmt: skip
 
 
 # -- allocating wrappers, one worm: references for tests and diagnostics --
 
 
-def dense_stage(params, q, base, moments, weights, c, substrate=None):
-    """The stage residual ``R(q): (n_nodes, 2)`` on ``substrate`` and its Newton matrix
-    ``dR/dq: (2 n_nodes, 2 n_nodes)``, dense; ``q, base: (n_nodes, 2)``, per-node ``moments,
-    weights: (n_nodes,)``, ``params`` a ``WormParams``."""
-    path, sub = pack(substrate)
+def dense_stage(params, q, base, moments, weights, c, substrate=None, matrix=True):
+    """The stage residual ``R(q): (n_nodes, 2)`` on ``substrate`` and (``matrix``) its Newton
+    matrix ``dR/dq: (2 n_nodes, 2 n_nodes)``, dense; ``q, base: (n_nodes, 2)``, per-node
+    ``moments, weights: (n_nodes,)``, ``params`` a ``WormParams``."""
+    path, ground = pack(substrate)
     q = np.ascontiguousarray(q, dtype=np.float64)
     n = q.shape[0]
     work, gw = stage_scratch(n), surface_scratch(0 if path == FLAT else n)
@@ -172,9 +172,11 @@ def dense_stage(params, q, base, moments, weights, c, substrate=None):
     moments = np.asarray(moments, dtype=np.float64)
     weights = np.asarray(weights, dtype=np.float64)
     base = np.ascontiguousarray(base, dtype=np.float64)
-    stage_residual(path, sub, q, base, moments, weights, c, *args, work, gw)
+    stage_residual(path, ground, q, base, moments, weights, c, *args, work, gw)
+    if not matrix:
+        return work[0].copy(), None
     ab = np.empty((2 * n, band_width(BAND, BAND)))
-    stage_matrix(path, sub, q, moments, weights, c, *args, ab, work, gw)
+    stage_matrix(path, ground, q, moments, weights, c, *args, ab, work, gw)
     return work[0].copy(), from_band(ab, BAND, BAND)
 
 
@@ -183,7 +185,7 @@ def surface_force_terms(params, q, moments, substrate) -> dict:
     (n_nodes,)``: ``X`` its 3-D nodes, ``F`` the 3-D forces and ``g`` the bending energy's
     normal gradient (``(n_nodes, 3)`` each), ``Q = J^T F - dn^T g`` the chart's ``(n_nodes,
     2)``."""
-    path, sub = pack(substrate)
+    path, ground = pack(substrate)
     if path != SURFACE:
         raise ValueError(f"surface_force_terms needs a curved surface, got {substrate!r}")
     q = np.ascontiguousarray(q, dtype=np.float64)
@@ -193,6 +195,19 @@ def surface_force_terms(params, q, moments, substrate) -> dict:
             params.mu_n)  # fmt: skip
     moments = np.asarray(moments, dtype=np.float64)
     residual = np.empty((n, 2))
-    surface_residual(q, q, moments, np.ones(n), -1.0, *args, sub, residual, work[1], gw)
-    return {"X": gw[X_].copy(), "F": gw[F_].copy(), "g": gw[GN_].copy(), "Q": residual,
-            "J": gw[J_].copy(), "dn": gw[DN_].copy()}  # fmt: skip
+    surface_residual(q, q, moments, np.ones(n), -1.0, *args, ground, residual, work[1], gw)
+    v = scratch_views(gw, n)
+    return {"X": v[X_].copy(), "F": v[F_].copy(), "g": v[GN_].copy(), "Q": residual,
+            "J": v[J_].copy(), "dn": v[DN_].copy()}  # fmt: skip
+
+
+def chart_velocity(params, q, moments, weights, substrate=None) -> np.ndarray:
+    """``dq/dt = K(q)^-1 Q(q)`` of one worm on ``substrate``, ``(n_nodes, 2)``: the ODE the
+    implicit step integrates (``K`` the chart's friction matrix, block diagonal), for a
+    ``solve_ivp`` reference; arguments as in ``dense_stage``."""
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    force, _ = dense_stage(params, q, q, moments, weights, -1.0, substrate, matrix=False)
+    columns = [dense_stage(params, q, q - e, moments, weights, 0.0, substrate, matrix=False)[0]
+               for e in (np.array([1.0, 0.0]), np.array([0.0, 1.0]))]  # fmt: skip
+    friction = np.stack(columns, axis=-1)  # K_i e_b in column b
+    return np.linalg.solve(friction, force[:, :, None])[:, :, 0]

@@ -91,7 +91,7 @@ from crawl_env.physics.worm.ground import (
     stage_residual,
     stage_scratch,
 )
-from crawl_env.physics.worm.surface import M_, W_, surface_scratch
+from crawl_env.physics.worm.surface import M_, W_, scratch_views, surface_scratch
 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
@@ -257,13 +257,13 @@ def advance(params: WormParams, x, full_moments, friction, out, stats, substrate
     """
     if stats.shape != (x.shape[0], N_STATS) or out.shape != x.shape:
         raise ValueError(f"advance needs stats: (batch, {N_STATS}) and out shaped like x")
-    path, sub = pack(substrate)
+    path, ground = pack(substrate)
     kernel = _advance_parallel if x.shape[0] >= PARALLEL_MIN_BATCH else _advance_serial
-    kernel(x, full_moments, friction, path, sub, *params.kernel_args, out, stats)
+    kernel(x, full_moments, friction, path, ground, *params.kernel_args, out, stats)
 
 
 @njit(cache=True)
-def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path, sub, gw):
+def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path, ground, gw):
     """Solve ``W D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
 
     The matrix is refactored at the current iterate unless the residual has just fallen by
@@ -286,7 +286,7 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
     n_nodes = xn.shape[0]
     previous = 0.0
     for it in range(max_iter + 1):
-        rnorm = stage_residual(path, sub, xn, base, moments, weights, c, l0, k_s, k_b, mu_t,
+        rnorm = stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu_t,
                                 mu_n, work, gw)  # fmt: skip
         budget[2] += 1
         if rnorm <= tol_abs:
@@ -299,10 +299,10 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
         if stale:
             lu_coef[0] = 0.0
             budget[1] += 1
-            stage_matrix(path, sub, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work,
+            stage_matrix(path, ground, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work,
                           gw)  # fmt: skip
             if not factor_worm(ab, piv):
-                stage_matrix(path, sub, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
+                stage_matrix(path, ground, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab,
                               work, gw)  # fmt: skip
                 if not factor_worm_pivoting(ab, piv):
                     return -1
@@ -328,7 +328,7 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
 
 
 @njit(cache=True)
-def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, sub, gw):
+def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, ground, gw):
     """One SDIRK2 step of size ``h`` from ``x0`` into ``xn``; returns iterations or -1.
 
     Stage 1: ``W D(X1)(X1 - x0) = gamma h G(X1)``; stage 2: ``W D(X2)(X2 - b) = gamma h
@@ -337,20 +337,20 @@ def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, s
     x1, b = work[5], work[6]
     c = GAMMA * h
     x1[:] = x0
-    it1 = _solve_stage(x0, moments, weights, c, prm, x1, ab, piv, work, budget, path, sub, gw)
+    it1 = _solve_stage(x0, moments, weights, c, prm, x1, ab, piv, work, budget, path, ground, gw)
     if it1 < 0:
         return -1
     for i in range(x0.shape[0]):
         for d in range(2):
             b[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
             xn[i, d] = x1[i, d]
-    it2 = _solve_stage(b, moments, weights, c, prm, xn, ab, piv, work, budget, path, sub, gw)
+    it2 = _solve_stage(b, moments, weights, c, prm, xn, ab, piv, work, budget, path, ground, gw)
     return -1 if it2 < 0 else it1 + it2
 
 
 @njit(cache=True)
 def _advance_one(
-    x, moments, weights, path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+    x, moments, weights, path, ground, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
     max_halvings, max_step_iterations, out, stats, record, record_h,
 ):  # fmt: skip
     """One control interval of one worm ``x -> out``; ``stats: (N_STATS,)`` (see
@@ -370,8 +370,9 @@ def _advance_one(
     if path == FLAT:
         w_min = weights.min()
     else:  # the field where the worm starts
-        field_weights(sub, x, weights, gw[M_], gw[W_])
-        w_min = gw[W_].min()
+        v = scratch_views(gw, n_nodes)
+        field_weights(ground, x, weights, v[M_], v[W_])
+        w_min = v[W_].min()
     prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
     budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one
@@ -386,7 +387,7 @@ def _advance_one(
             size = ticks >> level
             h = h_nominal * size / ticks
             it = _sdirk_step(out, moments, weights, h, prm, xn, ab, piv, work, budget, path,
-                             sub, gw)  # fmt: skip
+                             ground, gw)  # fmt: skip
             if it >= 0:
                 if taken < record_h.shape[0]:
                     record[taken, 0] = out
@@ -419,14 +420,14 @@ def _advance_one(
 
 @njit(cache=True)
 def _advance_serial(
-    x, moments, weights, path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+    x, moments, weights, path, ground, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
     max_halvings, max_step_iterations, out, stats,
 ):  # fmt: skip
     """``_advance_one`` for each worm of the batch, on this thread."""
     record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in range(x.shape[0]):
         _advance_one(
-            x[w], moments[w], weights[w], path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol,
+            x[w], moments[w], weights[w], path, ground, substeps, l0, k_s, k_b, mu_t, mu_n, tol,
             max_iter, max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
         )  # fmt: skip
 
@@ -436,7 +437,7 @@ def _advance_serial(
 # each other's cache entry.
 @njit(cache=True, parallel=True)
 def _advance_parallel(
-    x, moments, weights, path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
+    x, moments, weights, path, ground, substeps, l0, k_s, k_b, mu_t, mu_n, tol, max_iter,
     max_halvings, max_step_iterations, out, stats,
 ):  # fmt: skip
     """``_advance_one`` for each worm of the batch, the worms spread over the CPU cores.
@@ -447,6 +448,6 @@ def _advance_parallel(
     record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in prange(x.shape[0]):
         _advance_one(
-            x[w], moments[w], weights[w], path, sub, substeps, l0, k_s, k_b, mu_t, mu_n, tol,
+            x[w], moments[w], weights[w], path, ground, substeps, l0, k_s, k_b, mu_t, mu_n, tol,
             max_iter, max_halvings, max_step_iterations, out[w], stats[w], record, record_h,
         )  # fmt: skip

@@ -44,7 +44,18 @@ import numpy as np
 from numba import njit
 
 from crawl_env.physics.kernels import max_abs
-from crawl_env.physics.substrate import friction_at, normal_at, surface_at
+from crawl_env.physics.substrate import (
+    CYLINDER,
+    PLANE,
+    SPHERE,
+    UNIFORM,
+    _height,
+    _height_normal,
+    friction_at,
+    normal_at,
+    surface_at,
+    unpack,
+)
 from crawl_env.physics.worm.forces import (
     CHORD_MIN,
     LEVER_MIN,
@@ -55,45 +66,103 @@ from crawl_env.physics.worm.forces import (
 
 SEG3_COLS = 7  # a segment: dx, dy, dz, s (blended length), g (ds/dd = g d), tau, 1/s^2
 CHORD3_COLS = 9  # a node: t (3, unit, tangent), s and g of the projected chord, d.n, d (3)
-# the per-worm scratch of ``surface_scratch``, by position
-X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_, JOINT_, LEFT_, W_ = range(14)
+# the per-worm scratch of ``surface_scratch``, by position in ``scratch_views``
+X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_, JOINT_, LEFT_, W_, VEC_, MAT_ = range(16)
+# floats per node of X, J, H, n, dn, ddn, the field, the chord, F, g, the weights; a segment's
+NODE_FLOATS, SEG_FLOATS = 3 + 6 + 12 + 3 + 6 + 12 + 3 + CHORD3_COLS + 3 + 3 + 1, SEG3_COLS
+FIXED_FLOATS = 4 * 27 + 18 + 24 + 45  # the Newton matrix's joint scratch
 
 
 @njit(cache=True)
 def surface_scratch(n_nodes):
-    """The arrays a surface step measures into, indexed by the constants above: ``X, J, H``,
-    the normal and its two derivatives, the friction field's ``(m, dm/dx, dm/dy)``, the
-    segments and chords, the 3-D forces ``F``, the normal gradient ``g``, and two scratch
-    arrays of the Newton matrix. ``n_nodes = 0`` gives empty arrays (flat ground)."""
-    return (
-        np.empty((n_nodes, 3)),
-        np.empty((n_nodes, 3, 2)),
-        np.empty((n_nodes, 3, 2, 2)),
-        np.empty((n_nodes, 3)),
-        np.empty((n_nodes, 3, 2)),
-        np.empty((n_nodes, 3, 2, 2)),
-        np.empty((n_nodes, 3)),
-        np.empty((max(n_nodes - 1, 0), SEG3_COLS)),
-        np.empty((n_nodes, CHORD3_COLS)),
-        np.empty((n_nodes, 3)),
-        np.empty((n_nodes, 3)),
-        np.empty((4, 3, 3, 3)),
-        np.empty((3, 2, 3)),
-        np.empty(n_nodes),
-    )
+    """One buffer for everything a surface step measures (``scratch_views``); ``n_nodes =
+    0`` gives an empty one (flat, uniform ground)."""
+    if n_nodes == 0:
+        return np.empty(0)
+    return np.empty(NODE_FLOATS * n_nodes + SEG_FLOATS * (n_nodes - 1) + FIXED_FLOATS)
+
+
+@njit(cache=True, inline="always")
+def scratch_views(gw, n):
+    """The views of ``surface_scratch(n)``, indexed by the constants above: ``X, J, H``, the
+    normal and its two derivatives, the field's ``(m, dm/dx, dm/dy)``, the segments and
+    chords, the 3-D forces ``F``, the normal gradient ``g``, the Newton matrix's joint
+    scratch, the nodes' weights times the field (``ground.FIELD``), more joint scratch."""
+    o = 0
+    X = gw[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    J = gw[o : o + 6 * n].reshape((n, 3, 2))
+    o += 6 * n
+    H = gw[o : o + 12 * n].reshape((n, 3, 2, 2))
+    o += 12 * n
+    nrm = gw[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    dn = gw[o : o + 6 * n].reshape((n, 3, 2))
+    o += 6 * n
+    ddn = gw[o : o + 12 * n].reshape((n, 3, 2, 2))
+    o += 12 * n
+    fric = gw[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    seg = gw[o : o + SEG3_COLS * (n - 1)].reshape((n - 1, SEG3_COLS))
+    o += SEG3_COLS * (n - 1)
+    chord = gw[o : o + CHORD3_COLS * n].reshape((n, CHORD3_COLS))
+    o += CHORD3_COLS * n
+    F = gw[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    gn = gw[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    joint = gw[o : o + 108].reshape((4, 3, 3, 3))
+    left = gw[o + 108 : o + 126].reshape((3, 2, 3))
+    weights = gw[o + 126 : o + 126 + n]
+    o += 126 + n
+    vec = gw[o : o + 24].reshape((8, 3))
+    mat = gw[o + 24 : o + 69].reshape((5, 3, 3))
+    return (X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, joint, left, weights, vec, mat)
 
 
 @njit(cache=True)
-def measure_surface(q, l0, sub, gw, order):
-    """The chart at every node (``order = 2`` also gives ``ddn``), the friction field, the
-    3-D segments and the tangent-plane chords of ``q: (n_nodes, 2)`` into ``gw``."""
-    fk, fp, ft, sk, sp, st = sub
-    X, J, H, nrm, dn, ddn, fric, seg, chord = gw[:9]
+def node_frames(q, ground, gw, order):
+    """The chart and its normal at every node of ``q: (n_nodes, 2)`` into ``gw`` (``order =
+    2``: with the normal's second derivatives); a height field's without the generic
+    kernels' array writes (the solver's hottest loop)."""
+    _, _, _, sk, sp, st = unpack(ground)
+    v = scratch_views(gw, q.shape[0])
+    X, J, H, nrm, dn, ddn = v[X_], v[J_], v[H_], v[N_], v[DN_], v[DDN_]
+    if sk == PLANE or sk == CYLINDER or sk == SPHERE:
+        for i in range(q.shape[0]):
+            qx, qy = q[i, 0], q[i, 1]
+            surface_at(sk, sp, st, qx, qy, X[i], J[i], H[i])
+            normal_at(sk, sp, st, qx, qy, X[i], J[i], H[i], order, nrm[i], dn[i], ddn[i])
+        return
+    for i in range(q.shape[0]):
+        qx, qy = q[i, 0], q[i, 1]
+        h, hx, hy, hxx, hxy, hyy = _height(sk, sp, st, qx, qy)
+        X[i, 0], X[i, 1], X[i, 2] = qx, qy, h
+        J[i, 0, 0], J[i, 0, 1], J[i, 1, 0], J[i, 1, 1], J[i, 2, 0], J[i, 2, 1] = (
+            1.0, 0.0, 0.0, 1.0, hx, hy,
+        )  # fmt: skip
+        for b in range(2):
+            for g in range(2):
+                H[i, 0, b, g] = 0.0
+                H[i, 1, b, g] = 0.0
+        H[i, 2, 0, 0], H[i, 2, 0, 1], H[i, 2, 1, 0], H[i, 2, 1, 1] = hxx, hxy, hxy, hyy
+        _height_normal(sk, sp, st, qx, qy, J[i], H[i], order, nrm[i], dn[i], ddn[i])
+
+
+@njit(cache=True)
+def measure_surface(q, l0, ground, gw):
+    """The chart and normal at every node, the friction field, the 3-D segments and the
+    tangent-plane chords of ``q: (n_nodes, 2)`` into ``gw``."""
+    fk, fp, ft, _, _, _ = unpack(ground)
     n_nodes = q.shape[0]
+    v = scratch_views(gw, n_nodes)
+    X, nrm, fric, seg, chord = v[X_], v[N_], v[M_], v[SEG_], v[CHORD_]
+    node_frames(q, ground, gw, 1)
     for i in range(n_nodes):
-        surface_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i])
-        normal_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i], order, nrm[i], dn[i], ddn[i])
-        friction_at(fk, fp, ft, q[i, 0], q[i, 1], fric[i])
+        if fk == UNIFORM:
+            fric[i, 0], fric[i, 1], fric[i, 2] = 1.0, 0.0, 0.0
+        else:
+            friction_at(fk, fp, ft, q[i, 0], q[i, 1], fric[i])
     seg_min = SEGMENT_MIN * l0
     for j in range(n_nodes - 1):
         sq = 0.0
@@ -188,13 +257,14 @@ def add_surface_friction(J, chord, fric, weights, mu_t, mu_n, v, out):
 
 
 @njit(cache=True)
-def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub, res, disp,
+def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground, res, disp,
                      gw):  # fmt: skip
     """Measure ``q`` into ``gw`` and set ``res = K(q)(q - base) - c Q(q)``, ``disp = q -
     base``; returns ``max |res|``."""
-    measure_surface(q, l0, sub, gw, 1)
-    J, dn, F, gn = gw[J_], gw[DN_], gw[F_], gw[GN_]
-    surface_forces(gw[SEG_], gw[CHORD_], gw[N_], moments, l0, k_s, k_b, F, gn)
+    measure_surface(q, l0, ground, gw)
+    v = scratch_views(gw, q.shape[0])
+    J, dn, F, gn = v[J_], v[DN_], v[F_], v[GN_]
+    surface_forces(v[SEG_], v[CHORD_], v[N_], moments, l0, k_s, k_b, F, gn)
     for i in range(q.shape[0]):
         for b in range(2):
             disp[i, b] = q[i, b] - base[i, b]
@@ -202,7 +272,7 @@ def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub
             for a in range(3):
                 generalised += J[i, a, b] * F[i, a] - dn[i, a, b] * gn[i, a]
             res[i, b] = -c * generalised
-    add_surface_friction(J, gw[CHORD_], gw[M_], weights, mu_t, mu_n, disp, res)
+    add_surface_friction(J, v[CHORD_], v[M_], weights, mu_t, mu_n, disp, res)
     return max_abs(res.ravel())
 
 

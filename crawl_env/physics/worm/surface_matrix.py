@@ -21,7 +21,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from crawl_env.physics.substrate import normal_at
+from crawl_env.physics.substrate import (
+    CYLINDER,
+    PLANE,
+    SPHERE,
+    _height_normal,
+    normal_at,
+    unpack,
+)
 from crawl_env.physics.worm.forces import LEVER_MIN, _add_block, _lever
 from crawl_env.physics.worm.surface import (
     CHORD_,
@@ -34,30 +41,37 @@ from crawl_env.physics.worm.surface import (
     JOINT_,
     LEFT_,
     M_,
+    MAT_,
     N_,
     SEG_,
+    VEC_,
     X_,
+    scratch_views,
 )
 
 
 @njit(cache=True)
-def surface_newton_matrix(q, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, sub, gw, ab):
+def surface_newton_matrix(q, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground, gw,
+                          ab):  # fmt: skip
     """Write ``d(K(q) disp - c Q(q))/dq`` at fixed ``disp`` plus ``K`` into ``ab`` (compact
     band storage, overwritten), at the ``q`` that ``surface_residual`` measured last into
     ``gw`` (its forces ``F, g`` are reused; the normals' second derivatives are added)."""
-    _complete_normals(q, sub, gw)
+    n_nodes = q.shape[0]
+    v = scratch_views(gw, n_nodes)
+    J, H, nrm, dn, ddn, seg, chord = v[J_], v[H_], v[N_], v[DN_], v[DDN_], v[SEG_], v[CHORD_]
+    _complete_normals(q, ground, v[X_], J, H, nrm, dn, ddn)
     ab[:] = 0.0
-    _friction_blocks(gw, disp, weights, mu_t, mu_n, ab)
-    _stretch_blocks(gw, l0, k_s, -c, ab)
-    J, dn, D, L = gw[J_], gw[DN_], gw[JOINT_], gw[LEFT_]
+    _friction_blocks(J, H, dn, v[M_], chord, disp, weights, mu_t, mu_n, ab)
+    _stretch_blocks(J, seg, l0, k_s, -c, ab)
+    D, L, vec, mat = v[JOINT_], v[LEFT_], v[VEC_], v[MAT_]
     l_min = LEVER_MIN * l0
-    for i in range(1, q.shape[0] - 1):
-        _bending_hessian3(gw[SEG_], gw[N_], i, k_b, D)
+    for i in range(1, n_nodes - 1):
+        _bending_hessian3(seg, nrm, i, k_b, D, vec)
         if moments[i] != 0.0:
-            _moment_jacobian3(gw[SEG_], gw[CHORD_], gw[N_], i, moments[i], l_min, D)
+            _moment_jacobian3(seg, chord, nrm, i, moments[i], l_min, D, vec, mat)
         _scatter_joint(J, dn, i, -c, D, L, ab)
-    H, ddn, F, gn = gw[H_], gw[DDN_], gw[F_], gw[GN_]
-    for i in range(q.shape[0]):  # the chart's curvature: H . F - ddn . g
+    F, gn = v[F_], v[GN_]
+    for i in range(n_nodes):  # the chart's curvature: H . F - ddn . g
         s00, s01, s11 = 0.0, 0.0, 0.0
         for a in range(3):
             s00 += H[i, a, 0, 0] * F[i, a] - ddn[i, a, 0, 0] * gn[i, a]
@@ -67,12 +81,15 @@ def surface_newton_matrix(q, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n
 
 
 @njit(cache=True)
-def _complete_normals(q, sub, gw):
-    """The normals' second derivatives at the measured ``q``."""
-    sk, sp, st = sub[3], sub[4], sub[5]
-    X, J, H, nrm, dn, ddn = gw[X_], gw[J_], gw[H_], gw[N_], gw[DN_], gw[DDN_]
+def _complete_normals(q, ground, X, J, H, nrm, dn, ddn):
+    """The normals' second derivatives at the nodes ``surface_residual`` measured."""
+    _, _, _, sk, sp, st = unpack(ground)
+    height = not (sk == PLANE or sk == CYLINDER or sk == SPHERE)
     for i in range(q.shape[0]):
-        normal_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i], 2, nrm[i], dn[i], ddn[i])
+        if height:
+            _height_normal(sk, sp, st, q[i, 0], q[i, 1], J[i], H[i], 2, nrm[i], dn[i], ddn[i])
+        else:
+            normal_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i], 2, nrm[i], dn[i], ddn[i])
 
 
 @njit(cache=True, inline="always")
@@ -82,10 +99,9 @@ def _dot_column(J, i, b, v0, v1, v2):
 
 
 @njit(cache=True)
-def _friction_blocks(gw, disp, weights, mu_t, mu_n, ab):
+def _friction_blocks(J, H, dn, fric, chord, disp, weights, mu_t, mu_n, ab):
     """``d(K_i disp_i)/dq`` at fixed ``disp`` plus ``K_i`` (blocks ``(i, i)`` and, through
     the chord, ``(i, i +- 1)``)."""
-    J, H, dn, fric, chord = gw[J_], gw[H_], gw[DN_], gw[M_], gw[CHORD_]
     n_nodes = disp.shape[0]
     dmu = mu_n - mu_t
     blk = np.empty((2, 2))
@@ -148,10 +164,9 @@ def _friction_blocks(gw, disp, weights, mu_t, mu_n, ab):
 
 
 @njit(cache=True)
-def _stretch_blocks(gw, l0, k_s, scale, ab):
+def _stretch_blocks(J, seg, l0, k_s, scale, ab):
     """``scale * J_r^T (dF_r/dX_s) J_s`` of every spring: ``dF/dd = Hs = iso I + ani d d^T``
     (as on the plane), so ``J_r^T Hs J_s = iso J_r^T J_s + ani (J_r^T d)(J_s^T d)^T``."""
-    J, seg = gw[J_], gw[SEG_]
     for j in range(seg.shape[0]):
         g = seg[j, 4]
         stretch = seg[j, 3] - l0
@@ -174,7 +189,7 @@ def _stretch_blocks(gw, l0, k_s, scale, ab):
                            iso * m10 + ani * r1 * s0, iso * m11 + ani * r1 * s1)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _skew(v, row, col):
     """``[v]x[row, col]``: the matrix of ``x -> v x x``."""
     if row == col:
@@ -186,8 +201,8 @@ def _skew(v, row, col):
     return -v[1] if col == 0 else v[0]
 
 
-@njit(cache=True)
-def _bending_hessian3(seg, nrm, i, k_b, D):
+@njit(cache=True, inline="always")
+def _bending_hessian3(seg, nrm, i, k_b, D, vec):
     """Set ``D[0, r], D[1, r], D[2, r]`` to the derivatives of joint ``i``'s bending forces on
     node ``i-1+r`` with respect to ``a``, ``b`` and ``n``, and ``D[3, 0..2]`` to those of its
     normal gradient ``g = dPhi/dn``. With ``f = c^2/(p q)``, ``c = n . (a x b)``, ``u = b x n``,
@@ -201,9 +216,10 @@ def _bending_hessian3(seg, nrm, i, k_b, D):
 
     with ``ka = 2 c sa / p``, ``la = c^2 / p`` (likewise ``kb, lb`` for ``b``)."""
     a, b, n = seg[i - 1], seg[i], nrm[i]
-    u = _cross_arr(b, n)
-    w = _cross_arr(n, a)
-    z = _cross_arr(a, b)
+    u, w, z = vec[0], vec[1], vec[2]
+    _cross_into(b, n, u)
+    _cross_into(n, a, w)
+    _cross_into(a, b, z)
     c = n[0] * z[0] + n[1] * z[1] + n[2] * z[2]
     inv_p, inv_q = a[6], b[6]
     sa, sb = a[3] * a[4], b[3] * b[4]
@@ -212,6 +228,11 @@ def _bending_hessian3(seg, nrm, i, k_b, D):
     la, lb = c * c * inv_p, c * c * inv_q
     al, be = ka * ka - la * a[5], kb * kb - lb * b[5]
     nab = 0.5 * ka * kb
+    hab = vec[4:7]  # H_ab, read transposed for H_ba
+    for k in range(3):
+        for m in range(3):
+            hab[k, m] = g2 * (u[k] * (w[m] - kb * b[m]) + a[k] * (nab * b[m] - ka * w[m])
+                              - c * _skew(n, k, m))  # fmt: skip
     for k in range(3):
         for m in range(3):
             eye = 1.0 if k == m else 0.0
@@ -219,15 +240,12 @@ def _bending_hessian3(seg, nrm, i, k_b, D):
                         - la * sa * eye)  # fmt: skip
             hbb = g2 * (w[k] * w[m] - kb * (w[k] * b[m] + b[k] * w[m]) + be * b[k] * b[m]
                         - lb * sb * eye)  # fmt: skip
-            hab = g2 * (u[k] * (w[m] - kb * b[m]) + a[k] * (nab * b[m] - ka * w[m])
-                        - c * _skew(n, k, m))  # fmt: skip
-            hba = g2 * (u[m] * (w[k] - kb * b[k]) + a[m] * (nab * b[k] - ka * w[k])
-                        - c * _skew(n, m, k))  # fmt: skip
             han = g2 * ((u[k] - ka * a[k]) * z[m] + c * _skew(b, k, m))
             hbn = g2 * ((w[k] - kb * b[k]) * z[m] - c * _skew(a, k, m))
-            D[0, 0, k, m], D[1, 0, k, m], D[2, 0, k, m] = haa, hab, han
-            D[0, 1, k, m], D[1, 1, k, m], D[2, 1, k, m] = hba - haa, hbb - hab, hbn - han
-            D[0, 2, k, m], D[1, 2, k, m], D[2, 2, k, m] = -hba, -hbb, -hbn
+            hkm, hmk = hab[k, m], hab[m, k]
+            D[0, 0, k, m], D[1, 0, k, m], D[2, 0, k, m] = haa, hkm, han
+            D[0, 1, k, m], D[1, 1, k, m], D[2, 1, k, m] = hmk - haa, hbb - hkm, hbn - han
+            D[0, 2, k, m], D[1, 2, k, m], D[2, 2, k, m] = -hmk, -hbb, -hbn
             # the normal gradient g = cg z: dg/da = H_na = H_an^T, dg/db = H_bn^T, dg/dn
             D[3, 0, m, k] = han
             D[3, 1, m, k] = hbn
@@ -235,69 +253,62 @@ def _bending_hessian3(seg, nrm, i, k_b, D):
 
 
 @njit(cache=True, inline="always")
-def _cross_arr(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])  # fmt: skip
+def _cross_into(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True)
-def _moment_jacobian3(seg, chord, nrm, i, m, l_min, D):
+@njit(cache=True, inline="always")
+def _moment_jacobian3(seg, chord, nrm, i, m, l_min, D, vec, mat):
     """Add the derivatives of joint ``i``'s moment forces (``-cm nrm`` at ``i-1``, ``-cp nrm``
     at ``i+1``, ``(cm + cp) nrm`` at ``i``) with respect to ``a, b, n`` into ``D[0..2]``.
 
     ``t = e / s``, ``e = P d`` (``d = a + b``, ``P = I - n n^T``) and ``nrm = n x t``:
     ``dt/dd = Td = (I - g s t t^T - n n^T) / s``, ``dt/dn = Tn = -(d.n (I - g s t t^T) + n
-    d^T) / s``; ``dnrm/dd = [n]x Td``, ``dnrm/dn = [n]x Tn - [t]x``; ``dl-/da = t + Td a``,
-    ``dl-/db = Td a``, ``dl-/dn = Tn^T a`` and likewise ``l+`` with ``b``.
+    d^T) / s``; so ``dnrm/dd = [n]x Td = ([n]x - g s nrm t^T) / s =: Nd`` and ``dnrm/dn =
+    [n]x Tn - [t]x = -d.n Nd - [t]x``; ``dl-/da = t + Td a``, ``dl-/db = Td a``, ``dl-/dn =
+    Tn^T a = -(d.n (a - g s l- t) + (n.a) d) / s``, and likewise ``l+`` with ``b``.
     """
     a, b, n, t = seg[i - 1], seg[i], nrm[i], chord[i]
     s, gs, along = chord[i, 3], chord[i, 4] * chord[i, 3], chord[i, 5]
-    Td = np.empty((3, 3))
-    Tn = np.empty((3, 3))
-    for k in range(3):
-        for q in range(3):
-            eye = 1.0 if k == q else 0.0
-            pi = eye - gs * t[k] * t[q]
-            Td[k, q] = (pi - n[k] * n[q]) / s
-            Tn[k, q] = -(along * pi + n[k] * chord[i, 6 + q]) / s
-    nv = _cross_arr(n, t)
+    nv = vec[3]
+    _cross_into(n, t, nv)
     lm = a[0] * t[0] + a[1] * t[1] + a[2] * t[2]
     lp = b[0] * t[0] + b[1] * t[1] + b[2] * t[2]
+    na = a[0] * n[0] + a[1] * n[1] + a[2] * n[2]
+    nb = b[0] * n[0] + b[1] * n[1] + b[2] * n[2]
     psi_m, dpsi_m, phi_m, dphi_m = _lever(lm, l_min)
     psi_p, dpsi_p, phi_p, dphi_p = _lever(lp, l_min)
     half = 0.5 * m
     cm = -half * psi_m * phi_p
     cp = -half * psi_p * phi_m
-    dnv = np.empty((3, 3, 3))  # d nrm / d(a, b, n): [n]x Td twice, then [n]x Tn - [t]x
-    grad = np.empty((3, 2, 3))  # d l-, d l+ / d(a, b, n)
+    nd, nn = mat[0], mat[1]  # d nrm / dd and d nrm / dn
+    grad = mat[2:5]  # dl-/dv in row 0, dl+/dv in row 1, v = a, b, n
     for q in range(3):
         for k in range(3):
-            nt_d, nt_n = 0.0, 0.0
-            for j in range(3):
-                nt_d += _skew(n, k, j) * Td[j, q]
-                nt_n += _skew(n, k, j) * Tn[j, q]
-            dnv[0, k, q] = nt_d
-            dnv[1, k, q] = nt_d
-            dnv[2, k, q] = nt_n - _skew(t, k, q)
-        ta = Td[q, 0] * a[0] + Td[q, 1] * a[1] + Td[q, 2] * a[2]
-        tb = Td[q, 0] * b[0] + Td[q, 1] * b[1] + Td[q, 2] * b[2]
+            nd[k, q] = (_skew(n, k, q) - gs * nv[k] * t[q]) / s
+            nn[k, q] = -along * nd[k, q] - _skew(t, k, q)
+        ta = (a[q] - gs * lm * t[q] - na * n[q]) / s
+        tb = (b[q] - gs * lp * t[q] - nb * n[q]) / s
         grad[0, 0, q], grad[0, 1, q] = t[q] + ta, tb
         grad[1, 0, q], grad[1, 1, q] = ta, t[q] + tb
-        grad[2, 0, q] = Tn[0, q] * a[0] + Tn[1, q] * a[1] + Tn[2, q] * a[2]
-        grad[2, 1, q] = Tn[0, q] * b[0] + Tn[1, q] * b[1] + Tn[2, q] * b[2]
+        grad[2, 0, q] = -(along * (a[q] - gs * lm * t[q]) + na * chord[i, 6 + q]) / s
+        grad[2, 1, q] = -(along * (b[q] - gs * lp * t[q]) + nb * chord[i, 6 + q]) / s
     for v in range(3):
+        dnv = nn if v == 2 else nd
         for q in range(3):
             dcm = -half * (dpsi_m * phi_p * grad[v, 0, q] + psi_m * dphi_p * grad[v, 1, q])
             dcp = -half * (dpsi_p * phi_m * grad[v, 1, q] + psi_p * dphi_m * grad[v, 0, q])
             for k in range(3):
-                f0 = -(nv[k] * dcm + cm * dnv[v, k, q])
-                f2 = -(nv[k] * dcp + cp * dnv[v, k, q])
+                f0 = -(nv[k] * dcm + cm * dnv[k, q])
+                f2 = -(nv[k] * dcp + cp * dnv[k, q])
                 D[v, 0, k, q] += f0
                 D[v, 2, k, q] += f2
                 D[v, 1, k, q] -= f0 + f2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scatter_joint(J, dn, i, scale, D, L, ab):
     """Add ``scale *`` the chart Jacobian of joint ``i``'s generalised forces on nodes
     ``i-1, i, i+1`` to ``ab``: row ``r`` gets ``L_v = J_r^T D[v, r]`` (and, at ``r = i``,
@@ -309,26 +320,26 @@ def _scatter_joint(J, dn, i, scale, D, L, ab):
         for v in range(3):
             for e in range(2):
                 for q in range(3):
-                    acc = 0.0
-                    for k in range(3):
-                        acc += J[row, k, e] * D[v, r, k, q]
-                        if r == 1:
-                            acc -= dn[i, k, e] * D[3, v, k, q]
-                    L[v, e, q] = acc
-        for col, sign in ((i - 1, -1.0), (i, 1.0), (i + 1, 1.0)):
-            b00, b01, b10, b11 = 0.0, 0.0, 0.0, 0.0
-            for k in range(3):
-                if col == i:
-                    l0k = L[0, 0, k] - L[1, 0, k]
-                    l1k = L[0, 1, k] - L[1, 1, k]
-                    b00 += l0k * J[col, k, 0] + L[2, 0, k] * dn[i, k, 0]
-                    b01 += l0k * J[col, k, 1] + L[2, 0, k] * dn[i, k, 1]
-                    b10 += l1k * J[col, k, 0] + L[2, 1, k] * dn[i, k, 0]
-                    b11 += l1k * J[col, k, 1] + L[2, 1, k] * dn[i, k, 1]
-                else:
-                    v = 0 if col < i else 1
-                    b00 += L[v, 0, k] * J[col, k, 0]
-                    b01 += L[v, 0, k] * J[col, k, 1]
-                    b10 += L[v, 1, k] * J[col, k, 0]
-                    b11 += L[v, 1, k] * J[col, k, 1]
-            _add_block(ab, row, col, sign * scale, b00, b01, b10, b11)
+                    L[v, e, q] = (J[row, 0, e] * D[v, r, 0, q] + J[row, 1, e] * D[v, r, 1, q]
+                                  + J[row, 2, e] * D[v, r, 2, q])  # fmt: skip
+        if r == 1:
+            for v in range(3):
+                for e in range(2):
+                    for q in range(3):
+                        L[v, e, q] -= (dn[i, 0, e] * D[3, v, 0, q] + dn[i, 1, e] * D[3, v, 1, q]
+                                       + dn[i, 2, e] * D[3, v, 2, q])  # fmt: skip
+        for col, v, sign in ((i - 1, 0, -scale), (i + 1, 1, scale)):
+            b00 = L[v, 0, 0] * J[col, 0, 0] + L[v, 0, 1] * J[col, 1, 0] + L[v, 0, 2] * J[col, 2, 0]
+            b01 = L[v, 0, 0] * J[col, 0, 1] + L[v, 0, 1] * J[col, 1, 1] + L[v, 0, 2] * J[col, 2, 1]
+            b10 = L[v, 1, 0] * J[col, 0, 0] + L[v, 1, 1] * J[col, 1, 0] + L[v, 1, 2] * J[col, 2, 0]
+            b11 = L[v, 1, 0] * J[col, 0, 1] + L[v, 1, 1] * J[col, 1, 1] + L[v, 1, 2] * J[col, 2, 1]
+            _add_block(ab, row, col, sign, b00, b01, b10, b11)
+        b00, b01, b10, b11 = 0.0, 0.0, 0.0, 0.0
+        for k in range(3):
+            l0k = L[0, 0, k] - L[1, 0, k]
+            l1k = L[0, 1, k] - L[1, 1, k]
+            b00 += l0k * J[i, k, 0] + L[2, 0, k] * dn[i, k, 0]
+            b01 += l0k * J[i, k, 1] + L[2, 0, k] * dn[i, k, 1]
+            b10 += l1k * J[i, k, 0] + L[2, 1, k] * dn[i, k, 0]
+            b11 += l1k * J[i, k, 1] + L[2, 1, k] * dn[i, k, 1]
+        _add_block(ab, row, i, scale, b00, b01, b10, b11)

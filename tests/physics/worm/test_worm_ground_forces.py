@@ -153,12 +153,11 @@ def surface_kernels_on(substrate: Substrate, q, base, m, weights, c, params=P):
     work, gw = stage_scratch(n), surface_scratch(n)
     args = (params.rest_length, params.stretch_stiffness, params.bend_stiffness, params.mu_t,
             params.mu_n)  # fmt: skip
-    sub = tuple(np.ascontiguousarray(p, float) if isinstance(p, np.ndarray) else p
-                for p in substrate.packed())  # fmt: skip
+    ground = substrate.kernel_array()
     res = np.empty((n, 2))
-    surface_residual(q, base, m, weights, c, *args, sub, res, work[1], gw)
+    surface_residual(q, base, m, weights, c, *args, ground, res, work[1], gw)
     ab = np.empty((2 * n, band_width(BAND, BAND)))
-    surface_newton_matrix(q, work[1], m, weights, c, *args, sub, gw, ab)
+    surface_newton_matrix(q, work[1], m, weights, c, *args, ground, gw, ab)
     return res, from_band(ab, BAND, BAND)
 
 
