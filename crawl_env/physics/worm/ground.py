@@ -12,12 +12,13 @@ Three paths, chosen once per call from the substrate (``pack``):
 =============  ===================================================================
 
 A field is evaluated where each node is at the end of a stage (inside the implicit step),
-and multiplies the body's own per-node multipliers (lifting).
+and multiplies the body's own per-node multipliers (lifting). ``pack`` turns a substrate
+into a ``Ground``: the path and the substrate as one float vector, the kernels' argument.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -51,22 +52,39 @@ from crawl_env.physics.worm.surface_matrix import surface_newton_matrix
 FLAT, FIELD, SURFACE = range(3)
 
 
-@lru_cache(maxsize=64)
-def _packed(substrate: Substrate) -> tuple[int, np.ndarray]:
+class Ground(NamedTuple):
+    """A substrate packed for the kernels: its path and ``Substrate.kernel_array()``."""
+
+    path: int
+    array: np.ndarray
+
+
+def _path(substrate: Substrate) -> int:
     if substrate.is_trivial:
-        path = FLAT
-    elif substrate.surface.is_flat:
-        path = FIELD
-    else:
-        path = SURFACE
-    return path, substrate.kernel_array()  # shared by every call: the kernels only read it
+        return FLAT
+    return FIELD if substrate.surface.is_flat else SURFACE
 
 
-def pack(substrate=None) -> tuple[int, np.ndarray]:
-    """``(path, ground)`` for the kernels: ``ground = Substrate.kernel_array()`` (the
-    ``substrate=`` keyword's values: None, a preset name, a dict or a ``Substrate``; packed
-    once per substrate)."""
-    return _packed(as_substrate(substrate))
+FLAT_GROUND = Ground(FLAT, Substrate().kernel_array())
+_PACKED: dict[int, tuple[object, Ground]] = {}  # by id, the object kept alive beside it
+
+
+def pack(substrate=None) -> Ground:
+    """The substrate for the kernels, from any value of the ``substrate=`` keyword (None, a
+    preset name, a dict, a ``Substrate``) or a ``Ground`` already packed. A ``Substrate`` or
+    a name is packed once (the hot path: a body may hold the ``Ground`` itself)."""
+    if substrate is None:
+        return FLAT_GROUND
+    if isinstance(substrate, Ground):
+        return substrate
+    entry = _PACKED.get(id(substrate))
+    if entry is not None and entry[0] is substrate:
+        return entry[1]
+    value = as_substrate(substrate)
+    ground = Ground(_path(value), value.kernel_array())
+    if isinstance(substrate, (Substrate, str)) and len(_PACKED) < 1024:
+        _PACKED[id(substrate)] = (substrate, ground)
+    return ground
 
 
 @njit(cache=True)
@@ -211,3 +229,26 @@ def chart_velocity(params, q, moments, weights, substrate=None) -> np.ndarray:
                for e in (np.array([1.0, 0.0]), np.array([0.0, 1.0]))]  # fmt: skip
     friction = np.stack(columns, axis=-1)  # K_i e_b in column b
     return np.linalg.solve(friction, force[:, :, None])[:, :, 0]
+
+
+def converged_trajectory(params, moments, x0, substrate=None, rtol: float = 1e-10):
+    """The same ODE solved by ``scipy.integrate.solve_ivp`` (Radau, ``rtol``) instead of the
+    implicit step: the positions ``(T + 1, n_nodes, 2)`` after each control step of
+    ``moments: (T, n_segments - 1)`` (held over each) from ``x0: (n_nodes, 2)``."""
+    from scipy.integrate import solve_ivp
+
+    n = params.n_nodes
+    q = np.array(x0, dtype=np.float64).ravel()
+    track = [q.reshape(n, 2)]
+    for interior in np.asarray(moments, dtype=np.float64):
+        full = np.zeros(n)
+        full[1:-1] = interior
+
+        def rhs(_t, y, m=full):
+            return chart_velocity(params, y.reshape(n, 2), m, np.ones(n), substrate).ravel()
+
+        solution = solve_ivp(rhs, (0.0, params.dt), q, method="Radau", rtol=rtol,
+                             atol=1e-3 * rtol)  # fmt: skip
+        q = solution.y[:, -1]
+        track.append(q.reshape(n, 2))
+    return np.asarray(track)

@@ -253,7 +253,8 @@ def advance(params: WormParams, x, full_moments, friction, out, stats, substrate
 
     ``x, out: (batch, n_nodes, 2)``, ``full_moments, friction: (batch, n_nodes)`` float64,
     ``stats: (batch, N_STATS)`` int64, all C-contiguous (the kernels do not check bounds);
-    ``substrate`` as in ``step`` (packed once per substrate, ``ground.pack``).
+    ``substrate`` as in ``step``, or the ``ground.Ground`` that ``ground.pack`` makes of it
+    (a body packs its substrate once and passes that).
     """
     if stats.shape != (x.shape[0], N_STATS) or out.shape != x.shape:
         raise ValueError(f"advance needs stats: (batch, {N_STATS}) and out shaped like x")

@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from crawl_env.physics.substrate import (
     Cylinder,
@@ -22,9 +21,9 @@ from crawl_env.physics.substrate import (
     Uniform,
     Washboard,
 )
-from crawl_env.physics.worm.ground import chart_velocity, surface_force_terms
+from crawl_env.physics.worm.ground import converged_trajectory, surface_force_terms
 from crawl_env.physics.worm.placement import resting_positions
-from crawl_env.physics.worm.step import FAILED, WormParams, pad_moments, step
+from crawl_env.physics.worm.step import FAILED, WormParams, step
 from crawl_env.physics.worm.wave import held_wave
 from tests.conftest import PAPER_GAIT
 
@@ -154,6 +153,20 @@ def test_the_mirrored_ratchet_moves_a_worm_as_the_ratchet_does():
     assert abs(track[-1, :, 0].mean() - track[0, :, 0].mean()) > 1e-6
 
 
+def test_a_held_bend_slides_the_worm_along_a_washboard_but_not_on_flat_ground():
+    """Constant moments under isotropic friction. The paper's three forces are not the
+    gradient of any energy: on the plane their zero net force and torque keep the centroid
+    still, but over ridges they do net work as the body slides, and a held bend keeps the
+    worm sliding."""
+    front = (SMALL.arc_length[1:-1] < 0.5 * SMALL.length).astype(float)
+    held = np.tile(0.3 * front, (120, 1))
+    on_ridges = trajectory(ISOTROPIC, Substrate(surface=Washboard()), held)[:, :, 0].mean(axis=1)
+    flat = trajectory(ISOTROPIC, None, held)[:, :, 0].mean(axis=1)
+    assert np.abs(flat - flat[0]).max() < 1e-13
+    speeds = np.diff(on_ridges[::40]) / 2.0  # over each 2 s
+    assert np.all(np.abs(speeds) > 0.005) and np.all(np.sign(speeds) == np.sign(speeds[0]))
+
+
 def test_the_displacement_is_zero_to_round_off_at_zero_gradient():
     track = trajectory(ISOTROPIC, Substrate(friction=Gradient(slope=0.0)), wave(ISOTROPIC, 3.0))
     assert np.abs(track[:, :, :].mean(axis=1) - track[0].mean(axis=0)).max() < 1e-13
@@ -191,22 +204,10 @@ def test_the_reset_is_stress_free_and_stays_put_without_moments(name, heading):
 # -- a friction field: an invariant, and the order of the scheme --------------------------
 
 
-def field_trajectory(params, substrate, seconds: float, rtol: float = 1e-10) -> np.ndarray:
-    """Converged Radau solution of ``dq/dt = K(q)^-1 Q(q)`` under the held paper wave: the
-    positions after each control step."""
-    n = params.n_nodes
-    q = resting_positions(params, substrate).ravel()
-    track = [q.reshape(n, 2)]
-    for k in range(int(round(seconds / params.dt))):
-        moments = pad_moments(held_wave(params, k, **PAPER_GAIT)[None], n)[0]
-
-        def rhs(_t, y, m=moments):
-            return chart_velocity(params, y.reshape(n, 2), m, np.ones(n), substrate).ravel()
-
-        q = solve_ivp(rhs, (0.0, params.dt), q, method="Radau", rtol=rtol, atol=1e-3 * rtol)
-        q = q.y[:, -1]
-        track.append(q.reshape(n, 2))
-    return np.asarray(track)
+def field_trajectory(params, substrate, seconds: float) -> np.ndarray:
+    """The converged Radau solution under the paper's held wave, from the reset."""
+    x0 = resting_positions(params, substrate)
+    return converged_trajectory(params, wave(params, seconds), x0, substrate)
 
 
 def test_a_field_along_x_keeps_the_sum_of_its_antiderivative_at_the_nodes_fixed():
