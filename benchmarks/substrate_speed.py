@@ -5,10 +5,12 @@
 The paper's gait (``M_i = sin(2 pi t - 2 pi s_i)``, ``mu_n = 10 mu_t``) on the default worm,
 from the substrate's stress-free reset, through ``physics.worm.advance`` (the envs' hot
 path): flat ground, each friction field on the plane, each surface with uniform friction;
-a single worm and a batch of 16. Every configuration is timed in each of ``--rounds``
-rounds, interleaved, and the best round is kept (the machine is shared: the load is
-printed). ``ratio`` is the substrate's steps per second over flat ground's at the same
-batch size, in the same run; the goal is at least 0.5.
+a single worm and a batch of 16 (the batched kernel on the threads numba is given). Each
+configuration is timed in each of ``--rounds`` rounds, interleaved, by the process's CPU
+time (on a shared machine the wall clock counts the other jobs; on one thread the two
+agree on a quiet one), and the best round is kept; the load is printed. ``ratio`` is the
+substrate's steps per second over flat ground's at the same batch size, in the same run;
+the goal is at least 0.5.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from crawl_env.physics.substrate import (
     Texture,
     Washboard,
 )
+from crawl_env.physics.worm.ground import pack
 from crawl_env.physics.worm.placement import resting_positions
 from crawl_env.physics.worm.step import N_STATS, WormParams, advance, pad_moments
 from crawl_env.physics.worm.wave import held_wave
@@ -53,21 +56,22 @@ BATCHES = (1, 16)
 
 
 def timed_run(params: WormParams, substrate: Substrate, batch: int, steps: int) -> tuple:
-    """Seconds per control step of ``batch`` worms and Newton iterations per worm-step."""
+    """CPU seconds per control step of ``batch`` worms and Newton iterations per worm-step."""
     x = np.repeat(resting_positions(params, substrate)[None], batch, axis=0)
     out, stats = np.empty_like(x), np.zeros((batch, N_STATS), dtype=np.int64)
     friction = np.ones((batch, params.n_nodes))
     gait = {"amplitude": 1.0, "omega": 2.0 * np.pi, "k": 2.0 * np.pi}
     moments = [pad_moments(np.repeat(held_wave(params, k, **gait)[None], batch, axis=0),
                            params.n_nodes) for k in range(steps)]  # fmt: skip
-    advance(params, x, moments[0], friction, out, stats, substrate)  # compiled, packed
+    ground = pack(substrate)  # as a body holds it
+    advance(params, x, moments[0], friction, out, stats, ground)  # compiled
     iterations = 0
-    start = time.perf_counter()
+    start = time.process_time()
     for m in moments:
-        advance(params, x, m, friction, out, stats, substrate)
+        advance(params, x, m, friction, out, stats, ground)
         x, out = out, x
         iterations += int(stats[:, 0].sum())
-    return (time.perf_counter() - start) / steps, iterations / (steps * batch)
+    return (time.process_time() - start) / steps, iterations / (steps * batch)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -91,8 +91,6 @@ def gradient_rows(seconds: float = 6.0) -> list[dict]:
                 "reversed_gradient": centroid(reversed_)[-1, 0] - centroid(reversed_)[0, 0],
                 "last_cycle_drift": x[-1] - x[-1 - per],
                 "invariant_shift": invariant_shift(track, g),
-                "invariant_last_cycle": invariant_shift(track, g)
-                - invariant_shift(track[:-per], g),
                 "y_displacement": centroid(track)[-1, 1] - centroid(track)[0, 1],
             }
         )
@@ -126,15 +124,27 @@ def held_bend_rows(amplitude: float = 0.3, seconds: float = 20.0) -> list[dict]:
 
 
 def gradient_drift_rows(g: float = 0.5, seconds: float = 4.0) -> list[dict]:
-    """The last cycle's drift against the substeps (Newton to 1e-12): the time
-    discretisation's, shrinking at the scheme's order."""
+    """The fourth cycle's drift against the substeps (Newton to 1e-12), split into the part
+    the invariant predicts from the change of shape and heading (``shape``) and the part by
+    which the step breaks the invariant (``violation``: its change over ``N (1 + g c)``)."""
     rows = []
-    for n in (2, 4, 8, 16):
+    for n in (4, 8, 16, 32):
         params = WormParams(mu_t=1.0, mu_n=1.0, n_substeps=n, newton_tol=1e-12)
-        x = centroid(
-            run(params, Substrate(friction=Gradient(slope=g)), paper_wave(params, seconds))
+        track = run(params, Substrate(friction=Gradient(slope=g)), paper_wave(params, seconds))
+        per, x = int(round(1.0 / params.dt)), track[:, :, 0]
+        invariant = (x + 0.5 * g * x**2).sum(axis=1)
+        axis = track[:, 0] - track[:, -1]
+        heading = np.arctan2(axis[:, 1], axis[:, 0])
+        scale = x.shape[1] * (1.0 + g * x[-1].mean())
+        rows.append(
+            {
+                "n_substeps": n,
+                "drift": x[-1].mean() - x[-1 - per].mean(),
+                "shape": invariant_shift(track, g) - invariant_shift(track[:-per], g),
+                "violation": (invariant[-1] - invariant[-1 - per]) / scale,
+                "heading_change": heading[-1] - heading[-1 - per],
+            }
         )
-        rows.append({"n_substeps": n, "last_cycle_drift": x[-1, 0] - x[-21, 0]})
     return rows
 
 
@@ -275,16 +285,16 @@ def summary(results: dict) -> dict:
         "gradient_fit": {"linear": float(linear), "quadratic": float(quadratic)},
         "gradient_mirror_sum_max": float(np.abs(disp + column(grad, "mirrored")).max()),
         "gradient_invariant_error_max": float(np.abs(disp - column(grad, "invariant_shift")).max()),
-        "gradient_drift_orders": orders(column(results["gradient_drift"], "last_cycle_drift")),
+        "gradient_violation_orders": orders(column(results["gradient_drift"], "violation")),
+        "gradient_converged_drift": results["gradient_drift"][-1]["drift"],
+        "gradient_converged_shape": results["gradient_drift"][-1]["shape"],
+        "gradient_heading_change": results["gradient_drift"][-1]["heading_change"],
         "washboard_y_max": float(
             np.abs(np.r_[column(wash, "wave_y"), column(wash, "random_y")]).max()
         ),
         "washboard_amplitude_exponent": fit_power(np.array(AMPLITUDES), amplitude)[0],
         "convergence_orders": by_substrate,
         "round_exponents": rounds,
-        "gradient_last_cycle_vs_invariant_max": float(
-            np.abs(column(grad, "last_cycle_drift") - column(grad, "invariant_last_cycle")).max()
-        ),
         "gradient_y_exponent": fit_power(slopes, column(grad, "y_displacement"))[0],
         "held_bend_washboard_speed": (held[-1]["washboard"] - held[-11]["washboard"]) / 10.0,
         "held_bend_ratchet_last_10s": held[-1]["ratchet"] - held[-11]["ratchet"],
@@ -299,10 +309,14 @@ def plots(results: dict, fits: dict, folder: Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     paths = []
 
     def save(fig, name):
+        for ax in fig.axes:  # log axes: decades only, the minor labels overlap
+            ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.yaxis.set_minor_formatter(NullFormatter())
         fig.savefig(folder / name, dpi=120)
         plt.close(fig)
         paths.append(folder / name)
@@ -328,9 +342,12 @@ def plots(results: dict, fits: dict, folder: Path) -> list[Path]:
         xlabel="slope $g$ (1/L)", ylabel="displacement in 6 s (L)", title="isotropic friction, wave"
     )
     a.legend(fontsize=7)
-    b.loglog([r["n_substeps"] for r in drift], [abs(r["last_cycle_drift"]) for r in drift], "o-")
-    b.set(xlabel="graded substeps per control step", ylabel="|drift| over the last cycle (L)",
-          title="$g = 0.5$: the drift is the time step's")  # fmt: skip
+    n = [r["n_substeps"] for r in drift]
+    for key, style in (("drift", "o-"), ("shape", "s--"), ("violation", "^:")):
+        b.loglog(n, [abs(r[key]) for r in drift], style, mfc="none", label=key)
+    b.set(xlabel="graded substeps per control step", ylabel="per cycle (L)",
+          title="$g = 0.5$: drift = shape (turning) + the step's violation")  # fmt: skip
+    b.legend(fontsize=7)
     save(fig, "substrates_gradient.png")
 
     wash, amp = results["washboard"], results["washboard_amplitude"]
