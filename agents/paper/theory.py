@@ -61,7 +61,7 @@ from crawl_agents.paper.cycles import (
 
 @dataclass(frozen=True)
 class TheorySettings:
-    """What ``crawl paper theory`` runs (the defaults make the README's tables, ~1 min)."""
+    """What ``crawl paper theory`` runs (the defaults make the site's tables, ~1 min)."""
 
     cells: int = 12  # mesh of every sweep but the convergence study
     phases: tuple[float, ...] = tuple(math.pi * k / 8 for k in range(-8, 9))
@@ -109,7 +109,7 @@ def select(rows: list[dict], sweep: str) -> list[dict]:
 
 
 def tables(rows: list[dict]) -> str:
-    """The README's markdown tables of ``rows``."""
+    """The markdown tables of ``rows`` (docs/results/paper-theory/tables.md)."""
     out = []
 
     def table(title, header, lines):

@@ -1,7 +1,7 @@
 # PPO hyperparameter search on Worm-v0 (19 bending moments): Optuna (TPE) proposes 32
 # trials of 200k steps, ASHA stops those whose periodic evaluation (every 25k steps) trails
 # the others', so most of the budget goes to the promising ones. A few hours on 2 cores;
-# spread it over a cluster with --address (see the README).
+# spread it over a cluster with --address (see docs/guide/sweeps.md).
 #   crawl sweep configs/sweeps/ppo_search.yaml
 kind: train
 name: ppo_search

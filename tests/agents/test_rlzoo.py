@@ -58,7 +58,7 @@ def test_every_zoo_entry_mirrors_its_crawl_config():
 
 
 def zoo_train(env_id: str, folder: Path, *extra: str, cwd: Path | None = None) -> None:
-    """``python -m rl_zoo3.train`` as the README shows it, 2048 steps; fails on an error."""
+    """``python -m rl_zoo3.train`` as docs/guide/rlzoo.md shows it, 2048 steps; fails on an error."""
     pytest.importorskip("rl_zoo3", reason="RL Zoo is the 'zoo' extra, which CI installs")
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id,
@@ -82,7 +82,7 @@ def test_rl_zoo_trains_and_saves_with_the_readme_command(env_id, tmp_path):
 
 @pytest.mark.slow
 def test_two_rl_zoo_optuna_processes_share_one_study(tmp_path):
-    # the README's multi-process search: each process adds its trials to the shared storage
+    # the RL Zoo page's multi-process search: each process adds its trials to the shared storage
     optuna = pytest.importorskip("optuna", reason="installed with rl_zoo3")
     storage = f"sqlite:///{tmp_path / 'study.db'}"
     for _ in range(2):
