@@ -58,7 +58,7 @@ def test_every_zoo_entry_mirrors_its_crawl_config():
 
 
 def zoo_train(env_id: str, folder: Path, *extra: str, cwd: Path | None = None) -> None:
-    """``python -m rl_zoo3.train`` as docs/guide/rlzoo.md shows it, 2048 steps; fails on an error."""
+    """``python -m rl_zoo3.train`` as docs/guide/rlzoo.md shows it, 2048 steps; errors fail."""
     pytest.importorskip("rl_zoo3", reason="RL Zoo is the 'zoo' extra, which CI installs")
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id,
