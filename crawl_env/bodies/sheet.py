@@ -8,6 +8,14 @@ has its own friction) and measures them in one compiled pass: band strains, the 
 centroid and the contact centroid (over the current area with finite kinematics).
 The keywords are resolved once by ``bodies.sheet_config.sheet_config``; defaults shared
 with the physics come from ``SheetParams`` (one source of truth).
+
+On any other ground than flat and uniform with the flat kernels (a friction field, a
+surface, reference-area friction in finite strain), both centroids are places on the
+ground (``Sheet.ground_centroid``): the body centroid weighted by rest area, the contact
+centroid by the weights the next step uses (``sheet.contact_weights``); the chart mean on
+the plane, the cylinder (arc lengths) and a height field, and on the sphere the arcs the
+weighted 3-D mean turns through about its centre. Flat, uniform ground keeps the compiled
+pass alone, bit for bit.
 """
 
 from __future__ import annotations
@@ -23,6 +31,7 @@ from crawl_env.bodies.sheet_config import SHEET_RANGES, VISCOUS_TIME, SheetConfi
 from crawl_env.physics.checks import check_int
 from crawl_env.physics.sheet.finite import FAILED, FiniteSheet, build_sheet
 from crawl_env.physics.sheet.linear import measure_rows
+from crawl_env.physics.sheet.surface import SurfaceSheet
 
 UNBOUNDED = float(np.finfo(np.float32).max)  # finite stand-in for an unbounded entry
 
@@ -85,6 +94,9 @@ class SheetBody:
         dt, n_bands = self.params.dt, self.params.n_bands
         # the solver steps dt / n_substeps; the env reports per control interval dt
         self.sheet = build_sheet(dataclasses.replace(self.params, dt=dt / self.n_substeps))
+        self._on_ground = not self.params.substrate.is_trivial or isinstance(
+            self.sheet, SurfaceSheet
+        )  # the centroids are measured as places on the ground (the module docstring)
         self._band_area = self.sheet.band_area
         self.action_space = spaces.Box(-1.0, 1.0, (self.config.n_actions,), np.float32)
         self.head_bounds = (
@@ -161,10 +173,27 @@ class SheetBody:
             p.length,
             moving,
         )
-        if isinstance(sheet, FiniteSheet):  # the contact centroid over the current area
+        if self._on_ground:
+            self._measure_on_ground(tail, rows, moving)
+        elif isinstance(sheet, FiniteSheet):  # the contact centroid over the current area
             contact = sheet.contact_centroid(self.u[rows], self.friction[rows])
             self.contact_centroid[rows] = contact
             tail[:] = (contact - self.centroid[rows]) / p.length
+
+    def _measure_on_ground(self, tail: np.ndarray, rows: slice, moving: bool) -> None:
+        """Both centroids of sheets ``rows`` as places on the ground (the module docstring),
+        over those of the compiled pass; the contact centroid's offset into ``tail``. One
+        sheet at a time, so that a vector slot's arithmetic is a single env's, bit for bit."""
+        sheet = self.sheet
+        for k, s in enumerate(range(self.num)[rows]):
+            u, friction = self.u[s : s + 1], self.friction[s : s + 1]
+            centroid = sheet.ground_centroid(u)
+            contact = sheet.ground_centroid(u, sheet.contact_weights(u, friction))
+            self.centroid[s] = centroid[0]
+            self.contact_centroid[s] = contact[0]
+            if not moving:
+                self.previous_centroid[s] = centroid[0]
+            tail[k] = (contact[0] - centroid[0]) / self.params.length
 
     def info(self, index: int | None = None) -> dict:
         """Diagnostics: arrays with a leading ``(N,)`` axis, or sheet ``index``'s values."""

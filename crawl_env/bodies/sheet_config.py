@@ -5,6 +5,11 @@ An action of ``n_actions`` entries in ``[-1, 1]`` (``action_layout``): the contr
 each band, ``eps_j = max_contraction (a + 1) / 2``, rear (``x = 0``) to front, then, with
 ``friction_control``, each band's friction multiplier, ``m_j = min_friction + (1 -
 min_friction) (a + 1) / 2``.
+
+The ground is ``substrate`` (``physics.substrate.as_substrate`` reads it: flat and uniform
+by default) and friction acts per unit current or reference area (``friction_area``); both
+are fields of ``SheetParams``, which refuses what the physics cannot do (a curved surface
+under the linear sheet, a radius below ``sqrt(2) L / pi``).
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from dataclasses import dataclass
 from crawl_env.bodies.base import ActionBlock, TimeUnit, refined
 from crawl_env.physics.checks import Flag, Int, Real, check_ranges, check_real
 from crawl_env.physics.sheet.params import PARAM_RANGES, SheetParams
+from crawl_env.physics.substrate import SubstrateKeyword, keyword_substrate
 
 DEFAULT_RESET_NOISE = 1e-3  # body lengths, or a tenth of a cell if that is smaller
 # A step longer than this many viscous times mu L^2 / E would leave the friction term, which
@@ -42,6 +48,8 @@ SHEET_RANGES = {  # every keyword of sheet_config; the physical ones are SheetPa
     "kinematics": PARAM_RANGES["kinematics"],
     "contraction": PARAM_RANGES["contraction"],  # isochoric: finite only
     "newton_tol": PARAM_RANGES["newton_tol"],  # finite only
+    "substrate": SubstrateKeyword(),  # None, a preset name, a dict or a Substrate
+    "friction_area": PARAM_RANGES["friction_area"],  # reference: differs in finite strain only
 }
 
 
@@ -95,10 +103,13 @@ def sheet_config(
     kinematics: str = _P.kinematics,
     contraction: str = _P.contraction,
     newton_tol: float = _P.newton_tol,
+    substrate=None,
+    friction_area: str = _P.friction_area,
 ) -> SheetConfig:
     """The sheet's keywords (each an argument of its env, see ``SheetEnv``) checked against
     ``SHEET_RANGES`` and each other, resolved: the reset noise defaults to
-    ``min(1e-3, 0.1 / max(nx, ny))`` body lengths."""
+    ``min(1e-3, 0.1 / max(nx, ny))`` body lengths, the substrate (None, a preset name, a
+    dict ``{"friction": ..., "surface": ...}`` or a ``Substrate``) into a ``Substrate``."""
     check_ranges(SHEET_RANGES, locals())
     params = SheetParams(
         nx=nx,
@@ -114,6 +125,8 @@ def sheet_config(
         kinematics=kinematics,
         contraction=contraction,
         newton_tol=newton_tol,
+        substrate=keyword_substrate("substrate", substrate),
+        friction_area=friction_area,
     )
     if dt > MAX_VISCOUS_STEPS * params.viscous_time:
         raise ValueError(

@@ -44,6 +44,18 @@ class SheetEnv(SingleBodyEnv):
     bands whose areas change out of phase move the sheet even under homogeneous, constant
     friction: by about ``eps^2`` per cycle, where the linear sheet returns zero.
 
+    With ``substrate`` the sheet lies on other ground than flat and uniform
+    (``crawl_env.physics.substrate``): a friction field ``m(q)`` multiplies the friction
+    where each node *is* (both kinematics), and with ``kinematics="finite"`` a surface (a
+    cylinder, a sphere, a washboard ...) carries the sheet as a membrane grown stress-free
+    on it (``crawl_env.physics.sheet.surface``). With ``friction_area="reference"`` friction
+    acts per unit reference area (fixed weights, no area-change mechanism): then under
+    homogeneous fixed friction nothing moves the sheet on the plane, nor on a cylinder (its
+    axial centroid and its mean angle about the axis stay put, to round-off), while on a
+    sphere a non-reciprocal contraction cycle moves it, by about the Gaussian curvature
+    times the area the cycle encloses (the site's page *The contractile sheet on a curved
+    substrate*).
+
     ## Action Space
     ``Box(-1, 1, (n_bands,) or (2 n_bands,), float32)``. Finite values outside ``[-1, 1]``
     are clipped; NaN, inf, a wrong shape or anything but real numbers raise ``ValueError``.
@@ -71,15 +83,29 @@ class SheetEnv(SingleBodyEnv):
     | ``4 n_bands + (0, 1)`` | body-centroid velocity (x, y), ``L`` per time  | unbounded     |
     | ``4 n_bands + (2, 3)`` | (contact - body centroid) / ``L``, (x, y)      | [-2, 2]       |
 
+    On a surface the strains are band means of the gradient of the chart displacement
+    (over the flat reference square), and the centroids are places on the ground (Rewards).
+
     ## Rewards
     ``reward = reward_forward + reward_ctrl``: ``reward_forward`` is the displacement of the
     body (area-weighted) centroid along +x during the step, in body lengths, so the return
     is the net displacement; ``reward_ctrl = -ctrl_cost_weight * |a|^2`` is zero by default.
 
+    On a substrate both centroids are places on the ground, in the sheet's frame
+    (``Sheet.ground_centroid``): weighted means of the chart positions on the plane, under a
+    height field (its planar coordinates) and on a cylinder (arc lengths along and around
+    the axis, the quantities fixed weights keep); on a sphere of radius ``R``, ``L/2 + R
+    alpha``, ``alpha`` the angle from the top to the weighted 3-D mean, about the sphere's
+    centre, towards +x (and towards +y for the second entry). The reward on a sphere is
+    thus the arc the sheet's centre of mass turns through about the sphere's centre.
+
     ## Starting State
     The undeformed sheet with its corner at the origin, all bands relaxed and in contact,
     plus independent uniform noise in ``[-reset_noise_scale, reset_noise_scale] L`` on every
-    nodal displacement.
+    nodal displacement. On a curved surface the sheet is laid on it by the exponential map
+    at its centre (each node at its rest distance from the centre, in its direction; the
+    substrate's origin lies under the centre ``(L/2, L/2)``), stress-free, and the noise is
+    on the chart displacement.
 
     ## Episode End
     ``terminated`` is always ``False``; the registered id truncates after 200 steps. With
@@ -91,8 +117,9 @@ class SheetEnv(SingleBodyEnv):
     step), ``x_position``, ``x_velocity`` (body centroid, body lengths per unit time),
     ``reward_forward``, ``reward_ctrl`` and ``solver_failed``. The centroid is weighted by
     lumped reference area (the centre of mass); the contact centroid by friction, over the
-    current area with finite kinematics. Over a cycle that returns the sheet to its shape
-    both move by the same amount.
+    current area with finite kinematics (unless ``friction_area="reference"``), times the
+    substrate's friction field where the nodes are: the weights the next step uses. Over a
+    cycle that returns the sheet to its shape both move by the same amount.
 
     ## Arguments
     Each is checked at construction against its range (``crawl_env.bodies.keywords``): a
@@ -124,7 +151,24 @@ class SheetEnv(SingleBodyEnv):
     |                      |         | isochoric      | (finite only): ``diag(1-eps, 1/(1-eps))``|
     | ``newton_tol``       | 1e-8    | [1e-15, 1e-3]  | finite only: the step's last Newton      |
     |                      |         |                | update is below ``newton_tol L``         |
+    | ``substrate``        | None    | None, a preset,| the ground: flat and uniform (None,      |
+    |                      |         | a dict, a      | "flat"), a friction field or a surface   |
+    |                      |         | ``Substrate``  | (below)                                  |
+    | ``friction_area``    | current | current,       | finite: friction per unit current or     |
+    |                      |         | reference      | reference (fixed weights) area; linear:  |
+    |                      |         |                | the same                                 |
     | ``render_mode``      | None    | "rgb_array"    | ``render()`` returns an RGB array        |
+
+    ``substrate`` is read by ``crawl_env.physics.substrate.as_substrate``: a preset name of a
+    friction field (``"stripes"``, ``"gradient"``, ``"patches"``, ``"texture"``, ``"grid"``)
+    or of a surface (``"cylinder"``, ``"sphere"``, ``"washboard"``, ``"ratchet"``,
+    ``"terrain"``) with its defaults, a dict ``{"friction": ..., "surface": ...}`` whose
+    values are names or dicts ``{"kind": name, **parameters}``, or a ``Substrate``. Each preset
+    checks its own parameters (``stripes`` ``period`` in ``[1e-6, 1e6]``, a ``sphere``
+    ``radius`` in ``[1e-3, 1e6]`` ...). Refused, each with a one-line ``ValueError`` that
+    begins with ``substrate``: a curved surface (anything but flat) under the linear sheet
+    (a plane-stress body on flat ground: use ``kinematics="finite"``), and a cylinder or
+    sphere of radius below ``sqrt(2) L / pi`` (the sheet must lie within a quarter turn).
 
     Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 
@@ -138,6 +182,9 @@ class SheetEnv(SingleBodyEnv):
       observations and rewards are unchanged bit for bit (tested against trajectories
       recorded before the change); a version bump marks a change of what the default id
       does, not a new option.
+    - v0, later: the keywords ``substrate`` and ``friction_area`` (opt-in). Flat, uniform
+      ground with current-area friction, the defaults, steps bit for bit as before, however
+      it is spelt (tested).
     """
 
     core_class = SheetForward

@@ -27,10 +27,13 @@ COPIES = {
     "pickle": lambda env: pickle.loads(pickle.dumps(env)),
     "cloudpickle": lambda env: cloudpickle.loads(cloudpickle.dumps(env)),
 }
-# every id, and the keywords that add state of their own (lifting, finite strain, waves)
+# every id, and the keywords that add state of their own (lifting, finite strain, waves,
+# a substrate)
 CASES = [(env_id, {}) for env_id in crawl_env.ENV_IDS] + [
     ("crawl_env/Sheet-v0", {"kinematics": "finite"}),
     ("crawl_env/Sheet-v0", {"friction_control": False}),
+    ("crawl_env/Sheet-v0", {"substrate": "stripes"}),
+    ("crawl_env/Sheet-v0", {"kinematics": "finite", "substrate": "sphere"}),
     ("crawl_env/WormTurn-v0", {"friction_control": True}),
     ("crawl_env/WormGoal-v0", {"action_mode": "wave", "goal_distance_min": 0.3}),
 ]

@@ -58,6 +58,7 @@ from crawl_env.physics.sheet.mesh import (
 )
 from crawl_env.physics.sheet.params import FRICTION_FLOOR, SheetParams
 from crawl_env.physics.sheet.system import banded_system
+from crawl_env.physics.substrate import Sphere
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -254,6 +255,26 @@ class Sheet:
         w = self.node_areas if weights is None else np.asarray(weights)
         X = self.surface_positions(u)
         return np.einsum("...i,...ik->...k", w, X) / np.sum(w, axis=-1)[..., None]
+
+    def ground_centroid(self, u: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
+        """Weighted centroid ``(..., 2)`` of the sheets ``u`` ``(..., n_dofs)`` as a place on
+        the ground, in the sheet's frame; ``weights`` ``(..., n_nodes)``, by default the
+        rest areas (the centre of mass).
+
+        On the sphere, ``(L/2, L/2) + R (alpha_x, alpha_y)``: ``alpha_x`` the angle about the
+        y axis, seen from the sphere's centre, from the top towards +x to the weighted 3-D
+        mean (``alpha_y`` likewise towards +y), so that its change along x is the arc the
+        mean turns through about the centre. On every other surface the weighted mean of
+        ``positions(u)``: the plane's centroid, the cylinder's axial and around arc lengths
+        (which fixed isotropic weights keep), a height field's planar coordinates.
+        """
+        w = self.node_areas if weights is None else np.asarray(weights)
+        if not isinstance(self.surface, Sphere):
+            moments = np.einsum("...i,...ik->...k", w, self.positions(u))
+            return moments / np.sum(w, axis=-1)[..., None]
+        radius, centre = self.surface.radius, np.array(self.params.centre)
+        mean = self.surface_centroid(u, w) - np.array([*centre, -radius])
+        return centre + radius * np.arctan2(mean[..., :2], mean[..., 2:])
 
     @property
     def band_area(self) -> np.ndarray:

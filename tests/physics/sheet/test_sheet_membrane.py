@@ -315,3 +315,37 @@ def test_large_contractions_and_lifted_bands_stay_finite_on_a_sphere_without_war
 def test_bad_substrate_parameters_raise_value_error_naming_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
         SheetParams(**kwargs)
+
+
+def stereographic(sheet: SurfaceSheet, points: np.ndarray) -> np.ndarray:
+    """Chart positions ``(n, 2)`` (the sheet's frame) of 3-D points ``(n, 3)`` on its
+    sphere: the projection from the bottom pole onto the tangent plane at the top."""
+    radius, centre = sheet.surface.radius, np.array(sheet.params.centre)
+    p = points - np.array([*centre, -radius])
+    return centre + 2.0 * radius * p[:, :2] / (radius + p[:, 2:])
+
+
+@pytest.mark.parametrize("alpha", [0.3, -0.05])
+def test_on_the_sphere_the_ground_centroid_moves_by_the_arc_of_a_rigid_rotation(alpha):
+    # the sheet turned rigidly by alpha about the sphere's centre, about the y axis
+    sheet = surface_sheet(Sphere(radius=0.9))
+    radius, centre = 0.9, np.array([*sheet.params.centre, -0.9])
+    rotation = np.array(
+        [[np.cos(alpha), 0, np.sin(alpha)], [0, 1, 0], [-np.sin(alpha), 0, np.cos(alpha)]]
+    )
+    turned = (sheet.surface_positions(np.zeros(sheet.n_dofs)) - centre) @ rotation.T + centre
+    u = (stereographic(sheet, turned) - sheet.rest_positions).ravel()
+    np.testing.assert_allclose(sheet.surface_positions(u), turned, rtol=0, atol=1e-14)
+    moved = sheet.ground_centroid(u) - sheet.ground_centroid(np.zeros(sheet.n_dofs))
+    np.testing.assert_allclose(moved, [radius * alpha, 0.0], rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("surface", [Plane(), Cylinder(radius=0.8, angle=0.3)], ids=repr)
+def test_off_the_sphere_the_ground_centroid_is_the_chart_mean(surface):
+    sheet = surface_sheet(surface)
+    u, _, _, friction = random_state(sheet, seed=4)
+    np.testing.assert_array_equal(
+        sheet.ground_centroid(u, sheet.contact_weights(u, friction)),
+        sheet.contact_centroid(u, friction),
+    )
+    np.testing.assert_allclose(sheet.ground_centroid(u), sheet.body_centroid(u), atol=1e-15)
