@@ -224,4 +224,7 @@ class SheetEnv(SingleBodyEnv):
             self.params.max_contraction,
             self.params.length,
             caption=self._caption(""),
+            substrate=self.params.substrate,
+            origin=self.params.centre,
+            surface_positions=self.sheet.surface_positions(self.body.u[0]),
         ).array()

@@ -9,7 +9,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from crawl_env.render.sheet import LEGEND, draw_sheet
+from crawl_env.physics.substrate import Substrate
+from crawl_env.render.canvas import INK
+from crawl_env.render.ground import CONTOUR, GRIPPY, SLIPPERY
+from crawl_env.render.sheet import INSET, LEGEND, SURFACE_LINE, draw_sheet
 from crawl_env.render.worm import draw_worm
 
 
@@ -45,6 +48,69 @@ def test_a_rendered_episode_is_captioned_with_elapsed_time_and_distance_travelle
 
 def overlap(a, b) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def sheet_canvas(**kwargs):
+    """The canvas ``Sheet-v0`` with ``kwargs`` renders after a reset and two steps."""
+    env = gym.make("crawl_env/Sheet-v0", render_mode="rgb_array", **kwargs).unwrapped
+    env.reset(seed=0)
+    for action in np.random.default_rng(0).uniform(-1, 1, (2, *env.action_space.shape)):
+        env.step(action)
+    mesh, body, p = env.sheet.mesh, env.body, env.params
+    canvas = draw_sheet(
+        env.positions, mesh.triangles, mesh.element_band, body.contraction[0],
+        body.friction[0], p.max_contraction, p.length, caption=env._caption(""),
+        substrate=p.substrate, origin=p.centre,
+        surface_positions=env.sheet.surface_positions(body.u[0]),
+    )  # fmt: skip
+    assert np.array_equal(canvas.array(), env.render())  # what the env draws
+    return canvas
+
+
+def colour_distance(pixel, colour) -> float:
+    return float(np.abs(pixel - np.array(colour, dtype=float)).sum())
+
+
+def colour_count(image, colour) -> int:
+    return int(np.all(image == np.array(colour, dtype=np.uint8), axis=-1).sum())
+
+
+@pytest.mark.parametrize("spelling", ["flat", {"friction": "uniform"}, Substrate()], ids=str)
+def test_the_sheet_on_flat_uniform_ground_is_drawn_as_without_a_substrate(spelling):
+    plain = sheet_canvas()
+    flat = sheet_canvas(substrate=spelling)
+    assert np.array_equal(flat.array(), plain.array())
+    assert [text for text, _ in flat.texts] == [text for text, _ in plain.texts]
+
+
+def test_a_friction_field_is_shaded_under_the_sheet_and_named_in_the_legend():
+    # a gradient along +x: the right of the view grips more than the left
+    canvas = sheet_canvas(substrate="gradient")
+    image = canvas.array()
+    right, left = image[200:280, -40:].mean(axis=(0, 1)), image[200:280, :40].mean(axis=(0, 1))
+    assert colour_distance(right, GRIPPY) < colour_distance(left, GRIPPY)
+    assert colour_distance(left, SLIPPERY) < colour_distance(right, SLIPPERY)
+    texts = [text for text, _ in canvas.texts]
+    assert {"ground grips more", "ground grips less", "plan view"} <= set(texts)
+
+
+@pytest.mark.parametrize(
+    ("surface", "label", "view"),
+    [
+        ({"kind": "sphere", "radius": 0.9}, "sphere R = 0.9 L, stereographic chart", "x"),
+        ({"kind": "cylinder", "radius": 0.8}, "cylinder R = 0.8 L, unrolled (arc lengths)", "y"),
+    ],
+)
+def test_a_curved_sheet_is_drawn_in_its_labelled_chart_with_a_side_view(surface, label, view):
+    canvas = sheet_canvas(kinematics="finite", substrate={"surface": surface})
+    texts = [text for text, _ in canvas.texts]
+    assert label in texts and f"side view ({view}, z)" in texts
+    boxes = [box for _, box in canvas.texts]
+    assert all(not overlap(a, b) for a, b in itertools.combinations(boxes, 2))
+    image = canvas.array()
+    assert colour_count(image, CONTOUR) > 100  # the height's contours, in the chart
+    inset = image[-8 - INSET[1] : -8, -8 - INSET[0] : -8]  # the surface's section, the nodes
+    assert colour_count(inset, SURFACE_LINE) > 50 and colour_count(inset, INK) > 100
 
 
 @pytest.mark.parametrize("lifted", list(itertools.product([0.0, 1.0], repeat=6))[::7])
