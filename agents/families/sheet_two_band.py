@@ -1,8 +1,11 @@
 """``sheet-two-band``: the sheet's two-band contraction cycle without lifting
 (``crawl_agents.gaits.two_band_action``: its rear and front halves contracting out of phase),
 its period, phase and amplitude searched, all cycles in one native vector env. It applies
-to a sheet that cannot lift (``friction_control=False``); only the finite-strain sheet
-moves under it (its friction acts on the current area, which the cycle changes)."""
+to a sheet that cannot lift (``friction_control=False``), on any ground its env kwargs give
+(``--env-kwargs``). On the plane only the finite-strain sheet moves under it (its friction
+acts on the current area, which the cycle changes); with fixed weights
+(``friction_area="reference"``) only a curved substrate moves it, a sphere but not a
+cylinder (``configs/sheet_sphere_ppo.yaml``)."""
 
 from __future__ import annotations
 
