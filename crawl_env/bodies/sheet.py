@@ -186,14 +186,14 @@ class SheetBody:
         sheet at a time, so that a vector slot's arithmetic is a single env's, bit for bit."""
         sheet = self.sheet
         for k, s in enumerate(range(self.num)[rows]):
-            u, friction = self.u[s : s + 1], self.friction[s : s + 1]
-            centroid = sheet.ground_centroid(u)
-            contact = sheet.ground_centroid(u, sheet.contact_weights(u, friction))
-            self.centroid[s] = centroid[0]
-            self.contact_centroid[s] = contact[0]
+            u = self.u[s]
+            weights = np.stack([sheet.node_areas, sheet.contact_weights(u, self.friction[s])])
+            centroid, contact = sheet.ground_centroid(u, weights)  # one surface evaluation
+            self.centroid[s] = centroid
+            self.contact_centroid[s] = contact
             if not moving:
-                self.previous_centroid[s] = centroid[0]
-            tail[k] = (contact[0] - centroid[0]) / self.params.length
+                self.previous_centroid[s] = centroid
+            tail[k] = (contact - centroid) / self.params.length
 
     def info(self, index: int | None = None) -> dict:
         """Diagnostics: arrays with a leading ``(N,)`` axis, or sheet ``index``'s values."""

@@ -24,6 +24,7 @@ SUBSTRATES = [  # a friction field under the linear sheet, surfaces under the fi
     {"substrate": "stripes"},
     {**SPHERE, "friction_control": True},
     {"kinematics": "finite", "substrate": {"surface": "cylinder", "friction": "gradient"}},
+    {"kinematics": "finite", "substrate": "washboard", "friction_area": "reference"},
 ]
 
 
