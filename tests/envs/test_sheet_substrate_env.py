@@ -104,11 +104,21 @@ def test_reference_area_friction_is_the_linear_sheet_s_own_bit_for_bit():
 
 
 @pytest.mark.parametrize("contraction", ["isotropic", "isochoric"])
-@pytest.mark.parametrize("axis_angle", [0.0, np.pi / 2], ids=["axis-x", "axis-y"])
-def test_fixed_weights_on_a_cylinder_keep_the_reward_zero_to_round_off(contraction, axis_angle):
-    """Along the axis (x) the reward is the axial centroid's motion, around it (axis along
-    y) R times the weighted mean angle's: both fixed under fixed isotropic weights."""
-    surface = {"kind": "cylinder", "radius": 0.8, "angle": axis_angle}
+@pytest.mark.parametrize(
+    "surface",
+    [
+        {"kind": "flat"},
+        {"kind": "cylinder", "radius": 0.8, "angle": 0.0},
+        {"kind": "cylinder", "radius": 0.8, "angle": np.pi / 2},
+    ],
+    ids=["plane", "cylinder-axis-x", "cylinder-axis-y"],
+)
+def test_fixed_weights_on_the_plane_and_a_cylinder_keep_the_reward_zero_to_round_off(
+    contraction, surface
+):
+    """Along a cylinder's axis (x) the reward is the axial centroid's motion, around it
+    (axis along y) R times the weighted mean angle's: both fixed under fixed isotropic
+    weights, as the plane's centroid is."""
     env = gym.make(ENV_ID, **FIXED, contraction=contraction, substrate={"surface": surface})
     _, info = env.reset(seed=2)
     start = info["centroid"]
