@@ -38,6 +38,7 @@ from crawl_env.physics.checks import (  # the range types, for the tables of bod
     Real,
     check_ranges,
 )
+from crawl_env.physics.substrate import SubstrateKeyword  # the substrate= keyword's range
 
 __all__ = [
     "SCALE",
@@ -45,6 +46,7 @@ __all__ = [
     "Flag",
     "Int",
     "Real",
+    "SubstrateKeyword",
     "check_keyword_names",
     "check_ranges",
     "keyword_names",

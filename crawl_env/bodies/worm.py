@@ -21,13 +21,14 @@ from crawl_env.bodies.base import SECONDS
 from crawl_env.bodies.buffers import row_taker
 from crawl_env.bodies.worm_config import WORM_RANGES, WormConfig, worm_config
 from crawl_env.physics.checks import check_int
+from crawl_env.physics.worm.ground import pack
+from crawl_env.physics.worm.placement import resting_positions
 from crawl_env.physics.worm.step import (
     FAILED,
     HALVINGS,
     ITERATIONS,
     N_STATS,
     advance,
-    straight_positions,
 )
 from crawl_env.physics.worm.wave import travelling_wave
 
@@ -72,6 +73,25 @@ def _proprioception(x, angles, centroid, previous, heading, head, dt, moving):
         heading[w, 1] = hy / norm
 
 
+def resting_start(params, substrate) -> np.ndarray:
+    """The noiseless reset ``(n_nodes, 2)`` on ``substrate`` (``placement.resting_positions``),
+    a ``ValueError`` naming the keyword if the worm cannot lie on it."""
+    try:
+        return resting_positions(params, substrate)
+    except ValueError as error:  # a singular shot (np.linalg.LinAlgError) among them
+        message = str(error)
+        if not message.startswith("cannot lay"):
+            surface = substrate.surface
+            message = f"cannot lay a worm of length {params.length} on {surface!r}: {message}"
+        raise ValueError(f"substrate: {message}") from None
+
+
+def _weighted_mean(weights: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``sum_i w_i x_i / sum_i w_i`` per worm: ``weights: (k, n_nodes)``, ``x: (k, n_nodes,
+    2)`` to ``(k, 2)``."""
+    return (weights[:, :, None] * x).sum(axis=1) / weights[:, :, None].sum(axis=1)
+
+
 class WormBody:
     """``num`` worms stepped together, configured by the keywords of ``worm_config`` (each a
     worm env argument); ``config`` is the resolved ``WormConfig``.
@@ -80,6 +100,14 @@ class WormBody:
     2)``, ``centroid``, ``previous_centroid``, ``contact_centroid``, ``heading: (N, 2)``,
     ``friction: (N, n_nodes)`` (the multipliers in force), ``stats: (N, N_STATS)`` (the
     solver's counts, see ``physics.worm.step``), ``failed: (N,)`` bool.
+
+    On a substrate (``config.substrate``) positions are chart coordinates
+    (``physics.substrate``; the plane's own on flat ground and under a height field), the
+    reset is the stress-free worm in contact (``placement.resting_positions``), and
+    ``centroid`` is the contact centroid of the substrate's weights, ``sum m(q_i) q_i /
+    sum m(q_i)`` (the mean of the nodes under uniform friction, on every surface):
+    ``contact_centroid`` also weighs by the lifting multipliers. On flat, uniform ground
+    every step is what it was before substrates existed, bit for bit.
 
     A worm whose implicit step fails within the solver's caps (see ``physics.worm.step``) keeps
     its state for that step: its observation shows a body at rest, in wave mode its phase
@@ -105,6 +133,9 @@ class WormBody:
         self.reset_noise_scale = config.reset_noise_scale
         self.friction_control = config.friction_control
         self.min_friction = config.min_friction
+        self.substrate = config.substrate
+        self._ground = pack(self.substrate)  # packed once: the kernels' argument
+        self._start = resting_start(self.params, self.substrate)  # the noiseless reset
 
         n, nodes = self.params.n_segments, self.params.n_nodes
         self._n_drive = config.n_drive
@@ -150,7 +181,7 @@ class WormBody:
 
     def reset(self, index: int, rng: np.random.Generator) -> None:
         """Put worm ``index`` at the start state, drawing its reset noise from ``rng``."""
-        x = straight_positions(self.params)
+        x = self._start
         s = self.reset_noise_scale * self.params.length
         if s > 0:
             x = x + rng.uniform(-s, s, size=x.shape)
@@ -167,7 +198,7 @@ class WormBody:
         before = self._set_moments(actions)
         if self.friction_control:
             self.config.friction_of(actions, out=self.friction)
-        advance(self.params, self.positions, self._moments, self.friction, self._x_new, self.stats)
+        self._advance()
         np.not_equal(self.stats[:, FAILED], 0, out=self.failed)
         if before is not None and self.failed.any():  # a failed step keeps its wave too
             phase, wave, wave_set = before
@@ -196,11 +227,32 @@ class WormBody:
             tail[:, 2:5] = self.wave[rows]
             k = 5
         if self.friction_control:
-            tail[:, k:] = self.friction[rows]
-            weights = self.friction[rows, :, None]
-            self.contact_centroid[rows] = (weights * self.positions[rows]).sum(axis=1) / (
-                weights.sum(axis=1)
-            )
+            tail[:, k : k + self.params.n_nodes] = self.friction[rows]
+        self._weigh_centroids(rows, moving)
+
+    def _advance(self) -> None:
+        """One control interval of every worm, ``positions`` into ``_x_new``."""
+        advance(self.params, self.positions, self._moments, self.friction, self._x_new,
+                self.stats, self._ground)  # fmt: skip
+
+    def _field(self, rows: slice) -> np.ndarray | None:
+        """The substrate's friction field at the nodes of worms ``rows``, ``(k, n_nodes)``,
+        or None for uniform friction."""
+        if self.substrate.friction.is_uniform:
+            return None
+        return self.substrate.friction.evaluate(self.positions[rows])[0]
+
+    def _weigh_centroids(self, rows: slice, moving: bool) -> None:
+        """Weigh the centroid by the substrate's field and the contact centroid by the field
+        and the lifting multipliers, for worms ``rows`` (after ``_proprioception``)."""
+        field = self._field(rows)
+        if field is not None:
+            self.centroid[rows] = _weighted_mean(field, self.positions[rows])
+            if not moving:
+                self.previous_centroid[rows] = self.centroid[rows]
+        if self.friction_control:
+            weights = self.friction[rows] if field is None else self.friction[rows] * field
+            self._contact_centroid[rows] = _weighted_mean(weights, self.positions[rows])
 
     def info(self, index: int | None = None) -> dict:
         """Diagnostics: arrays with a leading ``(N,)`` axis, or worm ``index``'s values."""

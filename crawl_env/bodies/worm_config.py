@@ -31,6 +31,7 @@ from crawl_env.physics.checks import (
     check_real,
 )
 from crawl_env.physics.friction import FRICTION_PRESETS, resolve_friction
+from crawl_env.physics.substrate import Substrate, SubstrateKeyword, keyword_substrate
 from crawl_env.physics.worm.step import PARAM_RANGES, WormParams
 
 ACTION_MODES = ("moments", "wave")
@@ -57,6 +58,7 @@ WORM_RANGES = {  # every keyword of worm_config; the physical ones are WormParam
     "newton_tol": PARAM_RANGES["newton_tol"],
     "friction_control": Flag(),
     "min_friction": Real(0.0, 1.0),
+    "substrate": SubstrateKeyword(),  # None, a preset name, a dict or a Substrate
 }
 
 
@@ -75,6 +77,7 @@ class WormConfig:
     reset_noise_scale: float  # body lengths
     friction_control: bool  # actions also set every node's friction (lifting)
     min_friction: float  # the multiplier of a fully lifted node
+    substrate: Substrate  # the ground (flat, uniform by default)
 
     @property
     def n_substeps(self) -> int:
@@ -184,11 +187,14 @@ def worm_config(
     newton_tol: float = _P.newton_tol,
     friction_control: bool = False,
     min_friction: float = 0.0,
+    substrate=None,
 ) -> WormConfig:
     """The worm's keywords (each an argument of its envs, see ``WormEnv``) checked against
     ``WORM_RANGES`` and each other, resolved: the friction preset into ``mu_t, mu_n``, the
     wave's limits (default: the Nyquist limits of ``dt`` and of the grid), the reset noise
-    (default ``min(1e-3, 0.1 / n)`` body lengths)."""
+    (default ``min(1e-3, 0.1 / n)`` body lengths), the substrate (``physics.substrate.
+    as_substrate``: None, a preset name, a dict ``{"friction": ..., "surface": ...}`` or a
+    ``Substrate``) into a ``Substrate``."""
     check_ranges(WORM_RANGES, locals())
     mu_t, mu_n = resolve_friction(friction, mu_t, mu_n)
     params = WormParams(
@@ -221,4 +227,5 @@ def worm_config(
         reset_noise_scale=float(reset_noise_scale),
         friction_control=bool(friction_control),
         min_friction=float(min_friction),
+        substrate=keyword_substrate("substrate", substrate),
     )

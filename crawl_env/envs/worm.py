@@ -34,6 +34,20 @@ class WormEnv(SingleBodyEnv):
     anisotropic friction; with ``mu_n > mu_t`` a bending wave travelling head to tail
     pushes the worm head first (+x).
 
+    ``substrate`` puts the worm on real ground (``crawl_env.physics.substrate``, the model in
+    ``docs/physics/substrates.md``): a friction field ``m(q)`` multiplying both coefficients
+    where a node is (stripes, a gradient, patches, a seeded texture, a user grid) and a
+    surface it lies on (a washboard, a ratchet, seeded random terrain, a cylinder, a sphere
+    cap), given as a preset name (``"washboard"``), a dict ``{"surface": ..., "friction":
+    ...}`` of preset names or ``{"kind": name, **parameters}`` dicts, or a ``Substrate``.
+    The worm's state is then its nodes' chart coordinates ``q`` (the planar coordinates
+    under a height field); lengths, angles and velocities are taken on the surface in 3-D
+    and friction acts in its tangent plane. Flat, uniform ground (the default) is the
+    paper's, and every id on it is what it was before substrates existed, bit for bit.
+    Under isotropic friction a friction field or a surface can move the worm; on a
+    washboard whose ridges run along ``y`` the ``y`` centroid stays fixed to round-off
+    whatever the policy (the surface pushes only in ``x``-``z``).
+
     ## Action Space
     ``action_mode="moments"``: ``Box(-1, 1, (n_segments - 1,), float32)``.
 
@@ -98,19 +112,24 @@ class WormEnv(SingleBodyEnv):
     ## Rewards
     ``reward = reward_forward + reward_ctrl``: ``reward_forward = (xbar_new - xbar_old) /
     length``, the displacement of the centroid along +x in body lengths (the return is the
-    net displacement), and ``reward_ctrl = -ctrl_cost_weight |a|^2`` (0 by default, so that
+    net displacement; on a substrate ``xbar`` is the contact centroid of its friction field
+    in chart coordinates, ``sum m(q_i) q_i / sum m(q_i)``, the mean of the nodes under
+    uniform friction), and ``reward_ctrl = -ctrl_cost_weight |a|^2`` (0 by default, so that
     under isotropic friction the return is exactly zero). ``info`` holds both terms,
     ``x_position``, ``x_velocity`` (L/s), ``centroid`` and ``contact_centroid`` ``(2,)``
-    (the friction-weighted centroid ``sum m_i x_i / sum m_i``, the centroid itself unless
-    the worm lifts), ``heading`` ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of
-    the solver, and ``solver_failed`` (see Episode End). With every node's multiplier
+    (the friction-weighted centroid ``sum m_i x_i / sum m_i``, with the field's ``m(q_i)``
+    in ``m_i`` on a substrate; the centroid itself unless the worm lifts), ``heading``
+    ``(2,)``, ``newton_iterations`` and ``substep_halvings`` of the solver, and
+    ``solver_failed`` (see Episode End). With every node's multiplier
     held, isotropic friction keeps the contact centroid fixed to round-off; lifting moves it
     only through the multipliers' change in time: a step under new multipliers ``m'`` puts
     it at ``sum m'_i x_i / sum m'_i`` of the positions *before* the step, to round-off (see
     ``crawl_env.physics.worm.step``).
 
     ## Starting State
-    Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)``, plus
+    Straight, head along +x, centroid at the origin: ``x_i = (L/2 - s_i, 0)`` (on a curved
+    surface the stress-free worm in contact, every spring at rest length and every joint
+    straight within the tangent plane, its middle node where the flat worm's is), plus
     uniform noise in ``[-reset_noise_scale, reset_noise_scale] L`` on every coordinate.
     ``reset_noise_scale=0`` gives the exact straight start. In wave mode the phase starts
     at 0 and the wave ``p`` is observed as 0 until the first action sets it.
@@ -152,12 +171,18 @@ class WormEnv(SingleBodyEnv):
     | friction_control   | False       | True, False       | actions also set node friction (lift) |
     | min_friction       | 0.0         | [0, 1]            | multiplier of a fully lifted node     |
     |                    |             |                   | (the solver's floor is 1e-3)          |
+    | substrate          | None        | None, a preset,   | the ground: a friction field and a    |
+    |                    |             | a dict, a         | surface (flat, uniform if None); the  |
+    |                    |             | ``Substrate``     | presets' ranges are theirs (lengths   |
+    |                    |             |                   | in the units of ``length``)           |
     | ctrl_cost_weight   | 0.0         | [0, 1e6]          | weight of the squared-action cost     |
     | render_mode        | None        | None, "rgb_array" | ``render()`` returns an RGB array     |
 
     Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 
     ## Version History
+    * crawl-env 0.3: the keyword ``substrate`` (friction fields and curved ground); at its
+      default every id is unchanged bit for bit.
     * ``WormLift-v0``: the lifting worm gets its own id (``friction_control=True``), for
       tools that cannot pass keywords (RL Zoo's evaluation env).
     * crawl-env 0.2, the body/task layer: the keywords ``friction_control``,

@@ -961,6 +961,25 @@ def as_substrate(value) -> Substrate:
     raise ValueError(f"substrate must be None, a preset name, a dict or a Substrate, got {value!r}")
 
 
+def keyword_substrate(name: str, value) -> Substrate:
+    """``as_substrate(value)`` for the keyword ``name``: its errors (a preset's own range
+    checks included) as one-line ``ValueError``s that begin with ``name``."""
+    try:
+        return as_substrate(value)
+    except (ValueError, TypeError) as error:
+        message = " ".join(str(error).split())
+        raise ValueError(message if message.startswith(name) else f"{name}: {message}") from None
+
+
+@dataclass(frozen=True)
+class SubstrateKeyword:
+    """The range of a ``substrate=`` keyword, for a body's keyword table (beside ``Real``,
+    ``Choice`` ... of ``physics.checks``): every value ``as_substrate`` reads."""
+
+    def check(self, name: str, value) -> None:
+        keyword_substrate(name, value)
+
+
 # ----------------------------------------------------------------------------- bodies on charts
 
 

@@ -27,12 +27,19 @@ COPIES = {
     "pickle": lambda env: pickle.loads(pickle.dumps(env)),
     "cloudpickle": lambda env: cloudpickle.loads(cloudpickle.dumps(env)),
 }
-# every id, and the keywords that add state of their own (lifting, finite strain, waves)
+# every id, and the keywords that add state of their own (lifting, finite strain, waves,
+# a substrate)
 CASES = [(env_id, {}) for env_id in crawl_env.ENV_IDS] + [
     ("crawl_env/Sheet-v0", {"kinematics": "finite"}),
     ("crawl_env/Sheet-v0", {"friction_control": False}),
     ("crawl_env/WormTurn-v0", {"friction_control": True}),
     ("crawl_env/WormGoal-v0", {"action_mode": "wave", "goal_distance_min": 0.3}),
+    ("crawl_env/Worm-v0", {"substrate": "washboard"}),
+    ("crawl_env/WormLift-v0", {"substrate": {"friction": "gradient", "surface": "terrain"}}),
+    (
+        "crawl_env/Worm-v0",
+        {"substrate": {"friction": {"kind": "grid", "values": [[1, 2], [3, 1]]}}},
+    ),
 ]
 NUM_ENVS = 4  # the vector env's parallel kernels start at 4 bodies
 STEPS = 5

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import crawl_env
-from crawl_env.bodies.keywords import Choice, Flag, Int, Real, keyword_names
+from crawl_env.bodies.keywords import Choice, Flag, Int, Real, SubstrateKeyword, keyword_names
 from crawl_env.envs.worm import WormEnv
 from tests.envs.test_docs import env_class
 
@@ -37,7 +37,7 @@ def test_a_mistyped_keyword_names_the_env_class_suggests_the_closest_and_lists_t
         "'n_segments'?); valid keywords: action_mode, bend_stiffness, ctrl_cost_weight, dt, "
         "friction, friction_control, k_max, length, max_moment, min_friction, mu_n, mu_t, "
         "n_segments, n_substeps, newton_tol, omega_max, render_mode, reset_noise_scale, "
-        "stretch_stiffness, wave_time_constant"
+        "stretch_stiffness, substrate, wave_time_constant"
     )
 
 
@@ -102,6 +102,14 @@ def log_uniform(low: float, high: float):
     return st.floats(math.log(low), math.log(high)).map(lambda v: min(high, max(low, math.exp(v))))
 
 
+SUBSTRATES_INSIDE = [None, "flat", "Washboard", "gradient", "stripes", "cylinder",
+                     {"surface": "ratchet", "friction": "texture"},
+                     {"friction": {"kind": "gradient", "slope": -0.3}}]  # fmt: skip
+SUBSTRATES_BEYOND = ["ice", 3, [1.0], {"ground": "flat"}, {"surface": "moon"},
+                     {"friction": {"kind": "stripes", "contrast": 2.0}},
+                     {"surface": {"kind": "washboard", "wavelength": -1.0}}]  # fmt: skip
+
+
 def inside(valid):
     """Values in the range, spread over every decade of it."""
     if isinstance(valid, Real):
@@ -113,6 +121,8 @@ def inside(valid):
         return st.one_of(uniform, log_uniform(max(low, high * 1e-12), high))
     if isinstance(valid, Int):
         return st.integers(valid.low, valid.high)
+    if isinstance(valid, SubstrateKeyword):
+        return st.sampled_from(SUBSTRATES_INSIDE)
     if isinstance(valid, Choice):
         cased = [st.just(o) for o in valid.options]
         if valid.ignore_case:
@@ -133,6 +143,8 @@ def beyond(valid):
     if isinstance(valid, Int):
         below, above = st.integers(max_value=valid.low - 1), st.integers(min_value=valid.high + 1)
         return st.one_of(below, above, st.just(2.5), st.just(True), st.none(), *wrong_type)
+    if isinstance(valid, SubstrateKeyword):
+        return st.sampled_from(SUBSTRATES_BEYOND)
     if isinstance(valid, Choice):
         options = {o.lower() for o in valid.options}
         other = st.text(max_size=8).filter(lambda s: s.lower() not in options)
