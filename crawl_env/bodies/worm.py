@@ -174,6 +174,10 @@ class WormBody:
         the body would turn into two arrays)."""
         return self._contact_centroid if self.friction_control else self.centroid
 
+    def substrate_of(self, index: int):
+        """The ground under worm ``index`` (a ``physics.substrate.Substrate``)."""
+        return self.substrate
+
     @property
     def n_substeps(self) -> int:
         """Graded SDIRK2 steps per control interval."""

@@ -250,4 +250,5 @@ class WormEnv(SingleBodyEnv):
             np.asarray(self._track).reshape(-1, 2),
             self.params.length,
             caption=self._caption(" s"),
+            substrate=self.body.substrate_of(0),
         ).array()

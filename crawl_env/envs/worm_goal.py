@@ -40,6 +40,7 @@ class WormGoalEnv(WormEnv):
             np.asarray(self._track).reshape(-1, 2),
             self.params.length,
             caption=self._caption(" s"),
+            substrate=self.body.substrate_of(0),
         )
         canvas.circle(self.goal, max(3.0, self.task.goal_radius * self.params.length
                                      * canvas.scale), GOAL_COLOUR)  # fmt: skip

@@ -1,5 +1,6 @@
-"""Rendering: a ground grid fixed to the substrate, a caption with time and distance, and
-sheet labels that never overlap."""
+"""Rendering: a ground grid fixed to the substrate, a caption with time and distance, sheet
+labels that never overlap, and the ground under the worm (friction shading, height
+contours)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from crawl_env.physics.substrate import Substrate
+from crawl_env.render.ground import CONTOUR, GRIPPY, SLIPPERY
 from crawl_env.render.sheet import LEGEND, draw_sheet
 from crawl_env.render.worm import draw_worm
 
@@ -61,3 +64,51 @@ def test_sheet_labels_never_overlap_and_the_legend_names_every_colour(lifted):
     texts = [text for text, _ in canvas.texts]
     assert all(label in texts for _, label in LEGEND)
     assert "lifted" not in texts  # no per-band labels
+
+
+# -- the ground under the worm ----------------------------------------------------------------
+
+
+def colour_fraction(image: np.ndarray, colour) -> float:
+    return float(np.all(image == np.array(colour, dtype=np.uint8), axis=-1).mean())
+
+
+@pytest.mark.parametrize("spelling", ["flat", {"friction": "uniform"}, Substrate()], ids=str)
+def test_flat_uniform_ground_draws_nothing(spelling):
+    plain = draw_worm(straight(0.0), np.zeros((1, 2)), 1.0).array()
+    assert np.array_equal(draw_worm(straight(0.0), np.zeros((1, 2)), 1.0,
+                                    substrate=spelling).array(), plain)  # fmt: skip
+
+
+def test_friction_is_shaded_sand_where_it_grips_more_and_ice_where_less():
+    # a gradient along +x: m = 3 at the right of the view, its floor 0.05 at the left
+    steep = {"friction": {"kind": "gradient", "slope": 2.0}}
+    image = draw_worm(straight(0.0), np.zeros((1, 2)), 1.0, substrate=steep).array()
+    right, left = image[20, -10].astype(float), image[20, 10].astype(float)
+    assert np.abs(right - GRIPPY).sum() < np.abs(right - SLIPPERY).sum()
+    assert np.abs(left - SLIPPERY).sum() < np.abs(left - GRIPPY).sum()
+    assert colour_fraction(image, CONTOUR) == 0.0  # flat: no contours
+
+
+def test_height_contours_are_drawn_and_fixed_to_the_ground():
+    # ridges along y every 0.25 L: the view moved by a whole ridge shows the same contours,
+    # moved by a quarter of one it does not
+    board = {"surface": {"kind": "washboard", "wavelength": 0.25}}
+    track = np.zeros((1, 2))
+    still = draw_worm(straight(0.0), track, 1.0, substrate=board).array()
+    assert colour_fraction(still, CONTOUR) > 0.02
+    moved = draw_worm(straight(0.25), track + [0.25, 0.0], 1.0, substrate=board).array()
+    quarter = draw_worm(straight(0.0625), track + [0.0625, 0.0], 1.0, substrate=board).array()
+    assert np.any(still != moved, axis=-1).mean() < 0.01
+    assert np.any(still != quarter, axis=-1).mean() > 0.05
+
+
+@pytest.mark.parametrize("env_id", ["crawl_env/Worm-v0", "crawl_env/WormGoal-v0"])
+def test_an_env_on_a_substrate_renders_its_ground(env_id):
+    env = gym.make(env_id, substrate={"surface": "terrain"}, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    assert colour_fraction(env.render(), CONTOUR) > 0.005
+    flat = gym.make(env_id, render_mode="rgb_array")
+    flat.reset(seed=0)
+    assert colour_fraction(flat.render(), CONTOUR) == 0.0
