@@ -16,6 +16,9 @@ id                             body       task     what it is
                                                    (Example 1)
 ``crawl_env/WormTurn-v0``      worm       turn     the worm rewarded for its rotation
 ``crawl_env/WormGoal-v0``      worm       goal     the worm steering to a goal point
+``crawl_env/WormTerrain-v0``   worm       forward  the worm on ground drawn per episode
+                                                   (friction textures, gradients,
+                                                   washboards, hills), feeling it
 =============================  =========  =======  =======================================
 
 Each entry of the table (``ENV_SPECS``) derives its body and task from its env class's batch
@@ -113,6 +116,8 @@ ENV_SPECS: tuple[EnvEntry, ...] = (
              "crawl_env.vector:WormTurnVectorEnv", {}, 1000),
     EnvEntry("crawl_env/WormGoal-v0", "crawl_env.envs.worm_goal:WormGoalEnv",
              "crawl_env.vector:WormGoalVectorEnv", {}, 1000),
+    EnvEntry("crawl_env/WormTerrain-v0", "crawl_env.envs.worm_terrain:WormTerrainEnv",
+             "crawl_env.vector:WormTerrainVectorEnv", {}, 1000),
 )  # fmt: skip
 
 

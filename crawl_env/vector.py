@@ -42,6 +42,7 @@ from crawl_env.bodies.keywords import check_keyword_names
 from crawl_env.envs.sheet import SheetForward
 from crawl_env.envs.worm import WormForward
 from crawl_env.envs.worm_goal import WormGoal
+from crawl_env.envs.worm_terrain import WormTerrainForward
 from crawl_env.envs.worm_turn import WormTurn
 from crawl_env.physics.checks import check_int
 
@@ -236,6 +237,15 @@ class WormGoalVectorEnv(WormVectorEnv):
     its goal is terminated and, ``SAME_STEP``, reset with a new goal."""
 
     core_class = WormGoal
+
+
+class WormTerrainVectorEnv(WormVectorEnv):
+    """``num_envs`` worms of ``crawl_env/WormTerrain-v0``, each on its own ground drawn at its
+    reset from its own seeded generator; accepts every keyword argument of
+    ``WormTerrainEnv`` (except ``render_mode``), ``max_episode_steps`` and
+    ``autoreset_mode``. The worms are stepped one at a time, each on its own substrate."""
+
+    core_class = WormTerrainForward
 
 
 class SheetVectorEnv(BatchVectorEnv):

@@ -121,7 +121,7 @@ class WormBody:
     configure = staticmethod(worm_config)  # its signature is the list of keywords
 
     def __init__(self, num: int = 1, **keywords):
-        self.config: WormConfig = worm_config(**keywords)
+        self.config: WormConfig = type(self).configure(**keywords)
         self.num = check_int("num_envs", num, 1)
         config = self.config
         self.params = config.params

@@ -84,6 +84,12 @@ class WormConfig:
         return self.params.n_substeps
 
     @property
+    def ground_is_drawn(self) -> bool:
+        """Whether each episode draws its own ground (``WormTerrain-v0``): the worm then has
+        no one ``substrate`` an open-loop gait could be optimised on."""
+        return False
+
+    @property
     def anisotropy(self) -> float:
         """``K = mu_n / mu_t``."""
         return self.params.anisotropy

@@ -23,7 +23,8 @@ def test_every_id_names_the_body_and_the_task_it_builds(entry):
     assert crawl_env.task_of(entry.id) == entry.task
     assert set(BODY_CLASS) == set(crawl_env.BODIES) and set(TASK_CLASS) == set(crawl_env.TASKS)
     env = gym.make(entry.id).unwrapped
-    assert type(env.body) is BODY_CLASS[entry.body]
+    assert type(env.body) is entry.body_class  # the named body or a kind of it
+    assert issubclass(entry.body_class, BODY_CLASS[entry.body])
     assert type(env.task) is TASK_CLASS[entry.task]
 
 

@@ -18,8 +18,10 @@ from tests.conftest import _velocity
 
 WORM_IDS = [e.id for e in crawl_env.ENV_SPECS if e.body == "worm"]
 # the ids whose reward is a change of the centroid (along +x, towards a goal): zero under
-# isotropic friction (turning is not: tests/envs/test_worm_turn.py)
-CENTROID_REWARD_IDS = [e.id for e in crawl_env.ENV_SPECS if e.body == "worm" and e.task != "turn"]
+# isotropic friction (turning is not: tests/envs/test_worm_turn.py) on flat, uniform ground
+# (WormTerrain-v0 draws other ground: tests/envs/test_worm_terrain.py)
+CENTROID_REWARD_IDS = [e.id for e in crawl_env.ENV_SPECS if e.body == "worm" and e.task != "turn"
+                       and not e.configure().ground_is_drawn]  # fmt: skip
 
 
 @pytest.mark.parametrize("env_id", crawl_env.ENV_IDS)

@@ -1,0 +1,59 @@
+"""Seeded families of ground, one drawn per episode (``crawl_env/WormTerrain-v0``).
+
+``draw_substrate(family, strength, length, rng)`` draws a ``physics.substrate.Substrate``
+from ``rng`` (the env's generator, so an episode's ground is fixed by its seed). Each
+family's parameters are drawn uniformly from the ranges below, lengths in body lengths
+(scaled by ``length``), amplitudes, contrasts and slopes times ``strength``; directions are
+uniform on the circle:
+
+=============  ===========================================================================
+``texture``    a seeded smooth random friction texture: contrast 0.2 .. 0.6, wavelength
+               0.3 .. 1 L (``Texture``)
+``gradient``   a linear friction gradient: 0.2 .. 1 per L (``Gradient``)
+``washboard``  corrugated ground: amplitude 0.005 .. 0.02 L, wavelength 0.2 .. 0.5 L
+               (``Washboard``)
+``hills``      seeded random terrain: amplitude 0.005 .. 0.015 L, wavelength 0.4 .. 1 L
+               (``Terrain``)
+``mixed``      one of the four, uniformly
+=============  ===========================================================================
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from crawl_env.physics.substrate import Gradient, Substrate, Terrain, Texture, Washboard
+
+FAMILIES = ("texture", "gradient", "washboard", "hills")
+TERRAINS = ("mixed", *FAMILIES)  # the values of the ``terrain`` keyword
+SEEDS = 2**31  # a seeded texture or terrain takes its seed from [0, SEEDS)
+
+
+def draw_substrate(family: str, strength: float, length: float, rng: np.random.Generator):
+    """A ``Substrate`` of ``family`` (one of ``TERRAINS``) drawn from ``rng``."""
+    if family == "mixed":
+        family = FAMILIES[int(rng.integers(len(FAMILIES)))]
+    angle = float(rng.uniform(-math.pi, math.pi))
+    if family == "texture":
+        seed, contrast, wavelength = (
+            int(rng.integers(SEEDS)),
+            rng.uniform(0.2, 0.6),
+            rng.uniform(0.3, 1.0),
+        )
+        return Substrate(friction=Texture(seed, strength * contrast, wavelength * length))
+    if family == "gradient":
+        slope = strength * rng.uniform(0.2, 1.0) / length
+        return Substrate(friction=Gradient(slope, angle))
+    if family == "washboard":
+        amplitude, wavelength = rng.uniform(0.005, 0.02), rng.uniform(0.2, 0.5)
+        return Substrate(
+            surface=Washboard(strength * amplitude * length, wavelength * length, angle)
+        )
+    seed, amplitude, wavelength = (
+        int(rng.integers(SEEDS)),
+        rng.uniform(0.005, 0.015),
+        rng.uniform(0.4, 1.0),
+    )
+    return Substrate(surface=Terrain(seed, strength * amplitude * length, wavelength * length))

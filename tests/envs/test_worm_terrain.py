@@ -1,0 +1,90 @@
+"""WormTerrain-v0: the ground drawn per episode from the reset's seed, what the worm feels in
+its observation, and its vector env's slots against single envs."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from crawl_env.bodies.terrain import FAMILIES
+from crawl_env.physics.substrate import Gradient, Terrain, Texture, Washboard
+from crawl_env.physics.worm.placement import felt
+from crawl_env.vector import WormTerrainVectorEnv
+from tests.envs.test_vector import actions_for, assert_steps_match, native_and_sync
+
+ID = "crawl_env/WormTerrain-v0"
+PARTS = {"texture": Texture, "gradient": Gradient, "washboard": Washboard, "hills": Terrain}
+
+
+def part_of(substrate):
+    return substrate.surface if substrate.friction.is_uniform else substrate.friction
+
+
+def test_the_reset_seed_fixes_the_episodes_ground_and_other_seeds_draw_others():
+    env = gym.make(ID)
+    grounds = []
+    for seed in (0, 1, 2, 0):
+        env.reset(seed=seed)
+        grounds.append(env.unwrapped.substrate)
+    assert grounds[0] == grounds[3]
+    assert len({repr(g) for g in grounds[:3]}) == 3
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_each_family_draws_its_own_kind_of_ground(family):
+    env = gym.make(ID, terrain=family)
+    for seed in range(3):
+        env.reset(seed=seed)
+        assert isinstance(part_of(env.unwrapped.substrate), PARTS[family])
+
+
+def test_mixed_draws_every_family():
+    env = gym.make(ID)
+    kinds = set()
+    for seed in range(30):
+        env.reset(seed=seed)
+        kinds.add(type(part_of(env.unwrapped.substrate)))
+    assert kinds == set(PARTS.values())
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"action_mode": "wave"}, {"friction_control": True}],
+                         ids=str)  # fmt: skip
+def test_the_observation_ends_with_what_each_node_feels(kwargs):
+    env = gym.make(ID, **kwargs)
+    n_nodes = env.unwrapped.params.n_nodes
+    flat = gym.make("crawl_env/Worm-v0", **kwargs)
+    assert env.observation_space.shape[0] == flat.observation_space.shape[0] + 3 * n_nodes
+    for seed in (1, 4):  # a gradient, a washboard
+        obs, _ = env.reset(seed=seed)
+        for a in actions_for(env.action_space, 3, seed):
+            obs, *_ = env.step(a)
+        m, slope = felt(env.unwrapped.positions, env.unwrapped.substrate)
+        expected = np.concatenate([m, slope[:, 0], slope[:, 1]]).astype(np.float32)
+        assert np.array_equal(obs[-3 * n_nodes :], expected)
+
+
+def test_isotropic_friction_on_a_washboard_feels_uniform_friction_and_a_slope():
+    env = gym.make(ID, terrain="washboard", friction="isotropic")
+    obs, _ = env.reset(seed=0)
+    n_nodes = env.unwrapped.params.n_nodes
+    assert np.all(obs[-3 * n_nodes : -2 * n_nodes] == 1.0)
+    assert np.abs(obs[-2 * n_nodes :]).max() > 0.05
+
+
+def test_make_vec_gives_the_native_env_whose_slots_are_single_envs_across_autoresets():
+    vector = gym.make_vec(ID, num_envs=2)
+    assert isinstance(vector.unwrapped, WormTerrainVectorEnv)
+    native, sync = native_and_sync(ID, {"max_episode_steps": 4}, seed=3)
+    assert assert_steps_match(ID, native, sync, actions_for(native.action_space, 9)) == (0, 6)
+    grounds = [native.unwrapped.core.body.substrate_of(i) for i in range(3)]
+    assert len({repr(g) for g in grounds}) == 3  # each slot on its own ground
+
+
+def test_terrain_keywords_outside_their_range_are_value_errors_naming_them():
+    with pytest.raises(ValueError, match="^terrain must be one of"):
+        gym.make(ID, terrain="lava")
+    with pytest.raises(ValueError, match=r"^terrain_strength must be finite and in \(0.0, 1.0\]"):
+        gym.make(ID, terrain_strength=0.0)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'substrate'"):
+        gym.make(ID, substrate="flat")
