@@ -25,6 +25,11 @@ duration ``crawl eval`` measures a policy over, and checked on the refined worm
 (``crawl_env.bodies.base.refined``: 4x the substeps, a 100x tighter Newton tolerance), as
 ``crawl eval --verify`` does. The ``crawl optimize`` commands are ``crawl_agents.optimize_jobs``;
 the optimum ``crawl eval`` compares with is cached by ``crawl_agents.optimum_cache``.
+
+On a substrate (the env's ``substrate=`` keyword, ``config.substrate``) every gait starts
+from the worm's reset on it (``start_positions``) and is stepped, and differentiated, on
+it: ``crawl optimize worm-periodic --env-kwargs '{"substrate": "washboard"}'``. A worm whose
+ground is drawn per episode (``WormTerrain-v0``) has no one optimum and is refused.
 """
 
 from __future__ import annotations
@@ -40,7 +45,9 @@ from crawl_agents.gaits import worm_inchworm_action
 from crawl_env import entry_of
 from crawl_env.bodies.worm_config import WormConfig
 from crawl_env.physics.worm.adjoint import GradientError, centroid_functional_and_grad
-from crawl_env.physics.worm.step import step, straight_positions
+from crawl_env.physics.worm.ground import pack
+from crawl_env.physics.worm.placement import resting_positions
+from crawl_env.physics.worm.step import step
 from crawl_env.physics.worm.wave import held_wave
 
 PERIODS = (2, 3, 4, 5, 6, 8, 10)
@@ -48,9 +55,23 @@ FAILED_SPEED = -10.0  # objective of a sequence the solver cannot step (body len
 
 
 def worm_setup(env_id: str, env_kwargs: dict) -> tuple[WormConfig, int]:
-    """``(config, episode steps)`` of a worm env so configured, in moments mode."""
+    """``(config, episode steps)`` of a worm env so configured, in moments mode;
+    ``ValueError`` for a worm whose ground is drawn per episode (no one ground to optimise
+    a gait on)."""
     entry = entry_of(env_id)
-    return entry.configure({**env_kwargs, "action_mode": "moments"}), entry.max_episode_steps
+    config = entry.configure({**env_kwargs, "action_mode": "moments"})
+    if config.ground_is_drawn:
+        raise ValueError(
+            f"{env_id} draws its ground per episode: optimise on one ground, e.g. "
+            "crawl_env/Worm-v0 with --env-kwargs '{\"substrate\": ...}'"
+        )
+    return config, entry.max_episode_steps
+
+
+def start_positions(config: WormConfig) -> np.ndarray:
+    """The worm's noiseless reset on its substrate, ``(n_nodes, 2)``: the start of every
+    gait the optimiser rates (the env's with ``reset_noise_scale=0``)."""
+    return resting_positions(config.params, config.substrate)
 
 
 def refined(config: WormConfig) -> WormConfig:
@@ -77,15 +98,18 @@ def window_weights(steps: int, transient: int, dt: float, length: float) -> np.n
 def speed_of(config: WormConfig, controls: np.ndarray, transient: int = 0) -> float:
     """Mean speed (L/s) of ``controls: (T, n_actions)`` (physical controls laid out as the
     worm's actions) from the straight start over steps ``transient .. T``; ``FAILED_SPEED``
-    if the solver cannot step it."""
-    params = config.params
+    if the solver cannot step it. On a substrate the centroid is the nodes' mean in chart
+    coordinates, the adjoint's (the env's reward reads the field's contact centroid: the
+    two differ by a bounded offset, not a drift)."""
+    params, ground = config.params, pack(config.substrate)
     moments, friction = config.split(controls)
-    x = straight_positions(params)[None]
+    x = start_positions(config)[None]
     start = None
     for k, m in enumerate(moments):
         if k == transient:
             start = x[0, :, 0].mean()
-        x, stats = step(params, x, m[None], None if friction is None else friction[k][None])
+        lift = None if friction is None else friction[k][None]
+        x, stats = step(params, x, m[None], lift, substrate=ground)
         if stats[0, 2]:
             return FAILED_SPEED
     if start is None:
@@ -103,8 +127,9 @@ def _objective(config, x0, steps, weights, expand, reduce):
         moments, friction = config.split(expand(z))
         try:
             value, grad, _, _, *grad_w = centroid_functional_and_grad(
-                config.params, x0, moments, weights, friction, friction_grad=friction is not None
-            )
+                config.params, x0, moments, weights, friction,
+                friction_grad=friction is not None, substrate=config.substrate,
+            )  # fmt: skip
         except GradientError:
             history.append(FAILED_SPEED)
             return -FAILED_SPEED, np.zeros_like(z)
@@ -134,7 +159,7 @@ def _minimize(config, steps, transient, start, rows, expand, reduce, maxiter):
     """L-BFGS-B from ``start`` (clipped to the bounds) over ``rows`` steps of controls."""
     bounds = config.control_bounds()
     weights = window_weights(steps, transient, config.params.dt, config.params.length)
-    f, history = _objective(config, straight_positions(config.params), steps, weights, expand,
+    f, history = _objective(config, start_positions(config), steps, weights, expand,
                             reduce)  # fmt: skip
     z0 = np.clip(start[:rows], bounds[:, 0], bounds[:, 1]).ravel()
     result = minimize(f, z0, jac=True, method="L-BFGS-B", bounds=np.tile(bounds, (rows, 1)),

@@ -4,7 +4,8 @@ worm (about a minute on 2 cores) and kept.
 The optimum is the worm's without lifting, in moment space: every node in full contact, so
 it bounds the policies of every action mode (a lifting worm can beat it). It depends on
 what the env id and its keywords resolve to (``crawl_env.EnvEntry.configure``): the worm's
-physics (``WormParams``, the solver's settings included), ``max_moment``, and the id's
+physics (``WormParams``, the solver's settings included), its substrate (every number the
+kernels read of it, hashed; absent on flat, uniform ground), ``max_moment``, and the id's
 episode length, which the search ranks its gaits over. That is its key (``optimum_key``):
 the wave mode's and the lifting's keywords do not change it, the id's registration
 keywords do. A record is found in the run dir (``optimum.json``) or in the user cache
@@ -31,16 +32,23 @@ NO_LIFTING = {"action_mode": "moments", "friction_control": False}  # the optimu
 
 
 def applies(env_id: str) -> bool:
-    """Whether the env has this optimum: a worm (the adjoint's body) crawling forward."""
+    """Whether the env has this optimum: a worm (the adjoint's body) crawling forward on one
+    ground (not one drawn per episode)."""
     entry = entry_of(env_id)
-    return issubclass(entry.body_class, WormBody) and issubclass(entry.task_class, Forward)
+    if not (issubclass(entry.body_class, WormBody) and issubclass(entry.task_class, Forward)):
+        return False
+    return not entry.configure().ground_is_drawn
 
 
 def optimum_key(env_id: str, env_kwargs: dict) -> dict:
     """What the optimum of ``env_id`` built with ``env_kwargs`` depends on."""
     config, steps = worm_setup(env_id, {**env_kwargs, **NO_LIFTING})
-    return {"params": dataclasses.asdict(config.params), "max_moment": config.max_moment,
-            "episode_steps": steps}  # fmt: skip
+    key = {"params": dataclasses.asdict(config.params), "max_moment": config.max_moment,
+           "episode_steps": steps}  # fmt: skip
+    if not config.substrate.is_trivial:  # flat ground keeps the keys stored before substrates
+        packed = config.substrate.kernel_array().tobytes()
+        key["substrate"] = hashlib.sha1(packed).hexdigest()
+    return key
 
 
 def cache_dir() -> Path:

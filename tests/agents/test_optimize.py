@@ -185,3 +185,72 @@ def test_a_stored_lifting_optimum_or_another_worms_is_not_taken(tmp_path, monkey
         assert optimum_cache.record_key(stored) != optimum_cache.optimum_key(
             "crawl_env/Worm-v0", {}
         )
+
+
+# -- on a substrate ------------------------------------------------------------------------
+
+# isotropic friction on ridges along y: flat ground gives exactly zero, the washboard does not
+RIDGES = {"surface": {"kind": "washboard", "amplitude": 0.02, "wavelength": 0.3}}
+BOARD = {**SMALL, "friction": "isotropic", "substrate": RIDGES}
+
+
+@pytest.fixture(scope="module")
+def board_worm():
+    return optimize.worm_setup("crawl_env/Worm-v0", BOARD)[0]
+
+
+def test_the_optimiser_steps_and_differentiates_the_worm_on_its_substrate(board_worm):
+    """A periodic optimum on the washboard beats its sine start; its speed, replayed through
+    the env on the same ground from the same reset, is the env's; flat ground gives 0."""
+    config = board_worm
+    start = optimize.sine_start(config, 4, k=2.0 * np.pi)
+    flat = optimize.worm_setup("crawl_env/Worm-v0", {**SMALL, "friction": "isotropic"})[0]
+    assert abs(optimize.speed_of(flat, optimize.tile(start, 40), transient=10)) < 1e-13
+    before = optimize.speed_of(config, optimize.tile(start, 40), transient=10)
+    result = optimize.optimize_periodic(config, 4, start, transient=10, window=30, maxiter=30)
+    assert abs(result["speed"]) > abs(before) + 1e-3
+    env = gym.make("crawl_env/Worm-v0", reset_noise_scale=0.0, **BOARD).unwrapped
+    env.reset(seed=0)
+    begin = env.centroid[0]
+    moments = optimize.tile(result["theta"], 40)
+    for m in moments:
+        env.step(config.actions_of(m))
+    env_speed = (env.centroid[0] - begin) / (40 * config.params.dt)
+    assert optimize.speed_of(config, moments) == pytest.approx(env_speed, rel=1e-12, abs=1e-15)
+
+
+def test_the_optimiser_s_gradient_on_a_substrate_is_that_of_its_speed():
+    # Newton to round-off: the gradient is then exact to round-off (crawl_env.physics.worm.adjoint)
+    config = optimize.worm_setup("crawl_env/Worm-v0", {**BOARD, "newton_tol": 1e-12})[0]
+    steps, transient = 12, 2
+    weights = optimize.window_weights(steps, transient, config.params.dt, config.params.length)
+    rows = np.random.default_rng(3).uniform(-0.8, 0.8, (steps, config.n_moments))
+    f, _ = optimize._objective(config, optimize.start_positions(config), steps, weights,
+                               lambda z: z.reshape(rows.shape), lambda g: g.ravel())  # fmt: skip
+    value, grad = f(rows.ravel())
+    assert value == pytest.approx(-optimize.speed_of(config, rows, transient), rel=1e-12)
+    h = 1e-6
+    for j in (0, 7, 31):
+        e = np.zeros(rows.size)
+        e[j] = h
+        central = (f(rows.ravel() + e)[0] - f(rows.ravel() - e)[0]) / (2 * h)
+        assert grad[j] == pytest.approx(central, rel=1e-5, abs=1e-10)
+
+
+def test_optimize_command_runs_on_a_substrate(tmp_path):
+    main(["optimize", "worm-periodic", "--periods", "4", "--env-kwargs", json.dumps(BOARD),
+          "--maxiter", "10", "--out", str(tmp_path)])  # fmt: skip
+    result = json.loads((tmp_path / "worm_periodic.json").read_text())
+    assert result["env_kwargs"] == BOARD and abs(result["speed"]) > 1e-3
+
+
+def test_the_optimum_key_holds_the_substrate_and_drawn_ground_has_no_optimum():
+    key = optimum_cache.optimum_key
+    assert key("crawl_env/Worm-v0", {"substrate": "flat"}) == key("crawl_env/Worm-v0", {})
+    board = key("crawl_env/Worm-v0", {"substrate": "washboard"})
+    assert board != key("crawl_env/Worm-v0", {})
+    turned = {"surface": {"kind": "washboard", "angle": 0.1}}
+    assert board != key("crawl_env/Worm-v0", {"substrate": turned})
+    assert not optimum_cache.applies("crawl_env/WormTerrain-v0")
+    with pytest.raises(ValueError, match="draws its ground per episode"):
+        optimize.worm_setup("crawl_env/WormTerrain-v0", {})
