@@ -63,7 +63,8 @@ def test_saved_config_loads_back_equal(tmp_path):
     assert load_config(tmp_path / "resolved.yaml") == cfg
 
 
-@pytest.mark.parametrize("name", ["worm_ppo.yaml", "worm_wave_ppo.yaml"])
+@pytest.mark.parametrize("name", ["worm_ppo.yaml", "worm_wave_ppo.yaml", "worm_washboard_ppo.yaml",
+                                  "worm_terrain_ppo.yaml"])  # fmt: skip
 def test_shipped_configs_load(name):
     from pathlib import Path
 

@@ -21,6 +21,7 @@ MIRRORS = {
     "crawl_env/Sheet-v0": "sheet_ppo.yaml",
     "crawl_env/WormTurn-v0": "worm_turn_ppo.yaml",
     "crawl_env/WormGoal-v0": "worm_goal_ppo.yaml",
+    "crawl_env/WormTerrain-v0": "worm_terrain_ppo.yaml",
 }
 
 

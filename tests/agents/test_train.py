@@ -72,3 +72,22 @@ def test_a_trained_policy_returns_zero_under_isotropic_friction(run_dir):
     summary = evaluate_policy(model, obs_normalizer, iso, episodes=1, seed=1)["summary"]
     assert abs(paper["mean_displacement"]) > 1e-9  # it moves, if only a little, after 512 steps
     assert abs(summary["mean_displacement"]) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["worm_washboard_ppo.yaml", "worm_terrain_ppo.yaml"])
+def test_the_substrate_configs_train_and_evaluate_on_a_tiny_budget(tmp_path, name):
+    """The shipped configs on real ground (a washboard under isotropic friction, the ground
+    drawn per episode), with TINY's budget: a smoke test, not a training."""
+    from pathlib import Path
+
+    from crawl_agents.config import load_config
+
+    shipped = load_config(Path(__file__).parents[2] / "configs" / name)
+    changes = {"env_id": shipped.env_id, "env_kwargs": shipped.env_kwargs}
+    run_dir = new_run(tmp_path, **changes)
+    metrics = train(config_from_dict({**TINY, **changes}), run_dir, progress="none")
+    assert metrics["timesteps"] == 512
+    model, obs_normalizer, cfg, _ = load_run(run_dir)
+    assert cfg.env_kwargs == shipped.env_kwargs
+    summary = evaluate_policy(model, obs_normalizer, cfg, episodes=1, seed=3)["summary"]
+    assert summary["episode_steps"] == 1000 and abs(summary["mean_displacement"]) < 10.0
