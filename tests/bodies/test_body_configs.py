@@ -18,6 +18,7 @@ from crawl_env.bodies.worm import WormBody
 from crawl_env.bodies.worm_config import FRICTION_FLOOR, WORM_RANGES, worm_config
 from crawl_env.physics.sheet.linear import SheetParams
 from crawl_env.physics.sheet.params import PARAM_RANGES as SHEET_PARAM_RANGES
+from crawl_env.physics.substrate import Stripes, Substrate, Washboard
 from crawl_env.physics.worm.step import PARAM_RANGES as WORM_PARAM_RANGES
 from crawl_env.physics.worm.step import WormParams
 
@@ -29,6 +30,8 @@ CASES = [
     ("crawl_env/Sheet-v0", {"friction_control": False, "n_substeps": 2}),
     ("crawl_env/WormTurn-v0", {"friction": "agar"}),
     ("crawl_env/WormGoal-v0", {"goal_radius": 0.3}),
+    ("crawl_env/Worm-v0", {"substrate": {"friction": "stripes", "surface": "washboard"}}),
+    ("crawl_env/WormTerrain-v0", {"terrain": "gradient", "friction": "agar"}),
 ]
 
 
@@ -122,3 +125,13 @@ def test_the_refined_body_has_4x_the_substeps_and_a_100x_tighter_newton_toleranc
         assert refined["newton_tol"] == config.params.newton_tol / REFINED_TOLERANCE_DIVISOR
     fine = crawl_env.entry_of(env_id).configure({**kwargs, **refined})
     assert fine.n_substeps == 4 * config.n_substeps
+
+
+def test_the_worm_configuration_resolves_the_substrate_once():
+    assert worm_config().substrate == Substrate() and worm_config().substrate.is_trivial
+    given = {"friction": {"kind": "stripes", "period": 0.5}, "surface": "washboard"}
+    assert worm_config(substrate=given).substrate == Substrate(Stripes(period=0.5), Washboard())
+    ground = Substrate(surface=Washboard(amplitude=0.01))
+    assert worm_config(substrate=ground).substrate is ground
+    assert not worm_config().ground_is_drawn
+    assert crawl_env.entry_of("crawl_env/WormTerrain-v0").configure().ground_is_drawn
