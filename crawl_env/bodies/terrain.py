@@ -24,11 +24,20 @@ import math
 
 import numpy as np
 
-from crawl_env.physics.substrate import Gradient, Substrate, Terrain, Texture, Washboard
+from crawl_env.physics.checks import check_real
+from crawl_env.physics.substrate import SCALE, Gradient, Substrate, Terrain, Texture, Washboard
 
 FAMILIES = ("texture", "gradient", "washboard", "hills")
 TERRAINS = ("mixed", *FAMILIES)  # the values of the ``terrain`` keyword
 SEEDS = 2**31  # a seeded texture or terrain takes its seed from [0, SEEDS)
+WAVELENGTHS = (0.2, 1.0)  # the shortest and the longest wavelength drawn, body lengths
+
+
+def check_length(length: float) -> None:
+    """``ValueError`` naming ``length`` if a family's drawn wavelengths could leave the
+    presets' range ``[1e-6, 1e6]`` for a worm of that length."""
+    low, high = WAVELENGTHS
+    check_real("length", length, low=1.0 / (SCALE * low), high=SCALE / high)
 
 
 def draw_substrate(family: str, strength: float, length: float, rng: np.random.Generator):

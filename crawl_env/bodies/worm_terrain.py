@@ -14,7 +14,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from crawl_env.bodies.terrain import TERRAINS, draw_substrate
+from crawl_env.bodies.terrain import TERRAINS, check_length, draw_substrate
 from crawl_env.bodies.worm import WormBody, resting_start
 from crawl_env.bodies.worm_config import WORM_RANGES, WormConfig, worm_config
 from crawl_env.physics.checks import Choice, Real, check_ranges
@@ -51,6 +51,7 @@ def worm_terrain_config(terrain: str = "mixed", terrain_strength: float = 1.0, *
     if "substrate" in keywords:
         raise TypeError("worm_terrain_config draws its substrate: it takes no substrate keyword")
     base = worm_config(**keywords)
+    check_length(base.params.length)
     values = {f.name: getattr(base, f.name) for f in fields(WormConfig)}
     return WormTerrainConfig(**values, terrain=terrain, terrain_strength=float(terrain_strength))
 

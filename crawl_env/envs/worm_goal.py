@@ -103,7 +103,9 @@ tail-to-head unit vector), the solver's ``newton_iterations`` and ``substep_halv
 and ``solver_failed``.
 
 ## Starting State
-As ``Worm-v0``: straight, head along +x, centroid at the origin, plus uniform noise in
+As ``Worm-v0``: straight, head along +x, centroid at the origin (on a curved
+``substrate`` the stress-free worm in contact; positions and the centroid are then chart
+coordinates, the centroid that of the field's weights), plus uniform noise in
 ``[-reset_noise_scale, reset_noise_scale] L`` on every coordinate. Then the goal is drawn
 from the env's generator (seeded by ``reset(seed=...)``, so an episode is determined by its
 seed): a distance uniform in ``[goal_distance_min, goal_distance_max]`` body lengths from

@@ -90,7 +90,8 @@ registration's ``max_episode_steps``, or when the implicit solver cannot advance
 ## Arguments
 Each is checked at construction against its range (``crawl_env.bodies.keywords``): a value
 outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that suggests the
-closest. There is no ``substrate`` keyword: the ground is drawn.
+closest. There is no ``substrate`` keyword: the ground is drawn. ``length`` is at least
+5e-6 here, so that the shortest wavelength drawn (0.2 L) stays within the presets' ranges.
 
 | Argument           | Default     | Range             | Meaning                               |
 |--------------------|-------------|-------------------|---------------------------------------|

@@ -83,7 +83,9 @@ vector), the solver's ``newton_iterations`` and ``substep_halvings``, and
 ``solver_failed``.
 
 ## Starting State
-As ``Worm-v0``: straight, head along +x, centroid at the origin, plus uniform noise in
+As ``Worm-v0``: straight, head along +x, centroid at the origin (on a curved
+``substrate`` the stress-free worm in contact; positions and the centroid are then chart
+coordinates, the centroid that of the field's weights), plus uniform noise in
 ``[-reset_noise_scale, reset_noise_scale] L`` on every coordinate; the heading angle starts
 at the axis' angle (0 up to the noise).
 

@@ -86,5 +86,7 @@ def test_terrain_keywords_outside_their_range_are_value_errors_naming_them():
         gym.make(ID, terrain="lava")
     with pytest.raises(ValueError, match=r"^terrain_strength must be finite and in \(0.0, 1.0\]"):
         gym.make(ID, terrain_strength=0.0)
+    with pytest.raises(ValueError, match=r"^length must be finite and in \[5e-06, 1000000.0\]"):
+        gym.make(ID, length=4e-6)
     with pytest.raises(TypeError, match="unexpected keyword argument 'substrate'"):
         gym.make(ID, substrate="flat")

@@ -54,7 +54,9 @@ def resting_positions(params: WormParams, substrate=None, heading: float = 0.0) 
 
 def _shoot(surface, origin: np.ndarray, plane: np.ndarray, guess: np.ndarray, l0: float):
     """The chart point ``q`` with ``|X(q) - origin| = l0`` and ``(X(q) - origin) . plane = 0``,
-    by Newton's method from ``guess``."""
+    by Newton's method from ``guess`` (``plane`` normalised: both residuals are lengths,
+    tested against ``SHOOT_TOL * l0`` at any scale of the body)."""
+    plane = plane / np.linalg.norm(plane)
     q = np.array(guess, dtype=np.float64)
     for _ in range(SHOOT_ITER):
         X, J, _ = surface.evaluate(q)

@@ -201,6 +201,18 @@ def test_the_reset_is_stress_free_and_stays_put_without_moments(name, heading):
     assert head @ [math.cos(heading), math.sin(heading)] > 0.4 * params.length
 
 
+@pytest.mark.parametrize("length", [1e-5, 1e5])
+def test_the_reset_scales_with_the_body_and_its_ground(length):
+    """The model is scale-free: a worm ``length`` times longer on ground ``length`` times
+    larger lies in the same shape, ``length`` times larger (the reset's tolerances are in
+    rest lengths)."""
+    params = WormParams()
+    ground = Substrate(surface=Terrain(seed=3, amplitude=0.006, wavelength=0.4))
+    scaled = Substrate(surface=Terrain(seed=3, amplitude=0.006 * length, wavelength=0.4 * length))
+    q = resting_positions(WormParams(length=length), scaled)
+    np.testing.assert_allclose(q / length, resting_positions(params, ground), rtol=0, atol=1e-12)
+
+
 # -- a friction field: an invariant, and the order of the scheme --------------------------
 
 
