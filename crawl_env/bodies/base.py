@@ -127,7 +127,8 @@ class Body(Protocol):
     action_space : one body's ``Box(-1, 1)`` action space.
     head_bounds, tail_bounds : ``(low, high)`` float arrays of the head and tail entries.
     centroid, previous_centroid : ``(N, 2)`` body centroid after and before the last step
-        (equal after a reset).
+        (equal after a reset); on a substrate with a friction field, the worm's is the
+        field's contact centroid in chart coordinates (``bodies.worm``).
     contact_centroid : ``(N, 2)`` friction-weighted centroid after the last step.
     heading : ``(N, 2)`` tail-to-head unit vector, or None for a body without one.
     failed : ``(N,)`` bool: the last step could not be taken and the body kept its state.
