@@ -44,7 +44,11 @@ from scipy.optimize import minimize
 from crawl_agents.gaits import worm_inchworm_action
 from crawl_env import entry_of
 from crawl_env.bodies.worm_config import WormConfig
-from crawl_env.physics.worm.adjoint import GradientError, centroid_functional_and_grad
+from crawl_env.physics.worm.adjoint import (
+    GradientError,
+    centroid_functional_and_grad,
+    centroid_x,
+)
 from crawl_env.physics.worm.ground import pack
 from crawl_env.physics.worm.placement import resting_positions
 from crawl_env.physics.worm.step import step
@@ -98,24 +102,23 @@ def window_weights(steps: int, transient: int, dt: float, length: float) -> np.n
 def speed_of(config: WormConfig, controls: np.ndarray, transient: int = 0) -> float:
     """Mean speed (L/s) of ``controls: (T, n_actions)`` (physical controls laid out as the
     worm's actions) from the straight start over steps ``transient .. T``; ``FAILED_SPEED``
-    if the solver cannot step it. On a substrate the centroid is the nodes' mean in chart
-    coordinates, the adjoint's (the env's reward reads the field's contact centroid: the
-    two differ by a bounded offset, not a drift)."""
+    if the solver cannot step it. On a substrate the centroid is the env's (and the
+    adjoint's): the contact centroid of its friction field in chart coordinates."""
     params, ground = config.params, pack(config.substrate)
     moments, friction = config.split(controls)
     x = start_positions(config)[None]
     start = None
     for k, m in enumerate(moments):
         if k == transient:
-            start = x[0, :, 0].mean()
+            start = centroid_x(x[0], config.substrate)
         lift = None if friction is None else friction[k][None]
         x, stats = step(params, x, m[None], lift, substrate=ground)
         if stats[0, 2]:
             return FAILED_SPEED
     if start is None:
-        start = x[0, :, 0].mean()
+        start = centroid_x(x[0], config.substrate)
     seconds = (len(moments) - transient) * params.dt
-    return float((x[0, :, 0].mean() - start) / (seconds * params.length))
+    return float((centroid_x(x[0], config.substrate) - start) / (seconds * params.length))
 
 
 def _objective(config, x0, steps, weights, expand, reduce):

@@ -219,6 +219,19 @@ def test_the_optimiser_steps_and_differentiates_the_worm_on_its_substrate(board_
     assert optimize.speed_of(config, moments) == pytest.approx(env_speed, rel=1e-12, abs=1e-15)
 
 
+def test_on_a_friction_field_the_optimiser_rates_the_centroid_the_env_rewards():
+    """The field's contact centroid: moments replayed through the env move it as far."""
+    kwargs = {**SMALL, "substrate": {"friction": {"kind": "gradient", "slope": 0.8}}}
+    config = optimize.worm_setup("crawl_env/Worm-v0", kwargs)[0]
+    theta = np.random.default_rng(1).uniform(-1, 1, (4, config.n_moments))
+    moments = optimize.tile(config.moments_of(theta), 60)
+    env = gym.make("crawl_env/Worm-v0", reset_noise_scale=0.0, **kwargs)
+    env.reset(seed=0)
+    total = sum(env.step(config.actions_of(m))[1] for m in moments)
+    env_speed = total / (60 * config.params.dt)
+    assert optimize.speed_of(config, moments) == pytest.approx(env_speed, rel=1e-9)
+
+
 def test_the_optimiser_s_gradient_on_a_substrate_is_that_of_its_speed():
     # Newton to round-off: the gradient is then exact to round-off (crawl_env.physics.worm.adjoint)
     config = optimize.worm_setup("crawl_env/Worm-v0", {**BOARD, "newton_tol": 1e-12})[0]

@@ -19,7 +19,8 @@ gradient is exact to that order; ``newton_tol=1e-15`` (Newton to round-off) make
 to round-off, which the tests check against central finite differences.
 
 The objective is a weighted sum of the centroid's x coordinates along the trajectory,
-``J = sum_k w_k xbar_k`` (``xbar_k`` after ``k`` control steps, ``k = 0 .. T``): the
+``J = sum_k w_k xbar_k`` (``xbar_k`` after ``k`` control steps, ``k = 0 .. T``; on a friction
+field the field's contact centroid, which the envs reward): the
 displacement is ``w_T = 1/L, w_0 = -1/L``, a mean speed over a window its difference over
 the window's duration. Under isotropic friction and fixed friction ``J`` does not depend
 on the moments, and neither does its gradient: it vanishes to round-off. The multipliers
@@ -32,6 +33,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from crawl_env.physics.substrate import as_substrate
 from crawl_env.physics.worm.banded import (
     BAND,
     band_width,
@@ -163,6 +165,30 @@ def _step_adjoint(record, record_h, taken, moments, weights, prm, lam, grad_m, g
     return True
 
 
+def centroid_x(x: np.ndarray, substrate=None) -> float:
+    """``xbar`` of one worm ``x: (n_nodes, 2)`` on ``substrate``: the nodes' mean under
+    uniform friction, else the contact centroid of the friction field, ``sum m(q_i) q_ix /
+    sum m(q_i)`` (the centroid the envs reward and the functional below weighs)."""
+    field = as_substrate(substrate).friction
+    if field.is_uniform:
+        return x[:, 0].mean()
+    m, _ = field.evaluate(x)
+    return float(m @ x[:, 0] / m.sum())
+
+
+def _add_centroid_grad(lam: np.ndarray, weight: float, x: np.ndarray, field) -> None:
+    """``lam += weight d xbar / dx`` at ``x: (n_nodes, 2)``: ``e_x / n``, or with a field
+    ``(m_i e_x + (x_i - xbar) grad m_i) / sum m``."""
+    if field is None:
+        lam[:, 0] += weight / x.shape[0]
+        return
+    m, grad = field.evaluate(x)
+    total = m.sum()
+    xbar = m @ x[:, 0] / total
+    lam[:, 0] += weight * m / total
+    lam += weight * (x[:, 0] - xbar)[:, None] * grad / total
+
+
 def centroid_functional_and_grad(
     params: WormParams,
     x0: np.ndarray,
@@ -185,7 +211,9 @@ def centroid_functional_and_grad(
         per control step ``(T, n_nodes)``; default 1.
     friction_grad : also return the gradient with respect to the multipliers.
     substrate : the ground, as in ``step`` (default flat, uniform); ``xbar`` is then the
-        centroid of the chart coordinates (the planar ``x`` under a height field).
+        contact centroid of its friction field in chart coordinates, ``sum m(q_i) q_ix /
+        sum m(q_i)`` (the planar ``x`` under a height field; the nodes' mean under uniform
+        friction): the centroid the envs reward.
 
     Returns
     -------
@@ -217,7 +245,9 @@ def centroid_functional_and_grad(
     if x.shape != (n, 2):
         raise ValueError(f"x0 must have shape ({n}, 2), got {x.shape}")
     path, ground = pack(substrate)
-    records, centroid_x = [], [x[:, 0].mean()]
+    ground_value = as_substrate(substrate)
+    field = None if ground_value.friction.is_uniform else ground_value.friction
+    records, xbar, track = [], [centroid_x(x, ground_value)], [x]
     stats = np.zeros(N_STATS, dtype=np.int64)
     capacity = params.n_substeps
     for k in range(steps):
@@ -234,10 +264,11 @@ def centroid_functional_and_grad(
             raise GradientError(f"the forward step {k} failed within the solver's caps")
         records.append((record, record_h, taken))
         x = out
-        centroid_x.append(x[:, 0].mean())
-    value = float(np.dot(weights, centroid_x))
+        xbar.append(centroid_x(x, ground_value))
+        track.append(x)
+    value = float(np.dot(weights, xbar))
     lam = np.zeros((n, 2))
-    lam[:, 0] = weights[steps] / n
+    _add_centroid_grad(lam, weights[steps], track[steps], field)
     grad = np.zeros((steps, n))
     grad_w = np.zeros((steps, n))
     prm = (params.rest_length, params.stretch_stiffness, params.bend_stiffness, params.mu_t,
@@ -248,7 +279,7 @@ def centroid_functional_and_grad(
                            grad_w[k], path, ground)  # fmt: skip
         if not ok:
             raise GradientError(f"the Newton matrix of step {k} cannot be factored")
-        lam[:, 0] += weights[k] / n
+        _add_centroid_grad(lam, weights[k], track[k], field)
     if friction_grad:
         return value, grad[:, 1:-1], lam, x, grad_w
     return value, grad[:, 1:-1], lam, x

@@ -108,4 +108,8 @@ def test_displacement_on_real_ground_is_the_forward_solver_s():
     x = x0[None]
     for m in moments:
         x, _ = step(params, x, m[None], substrate=substrate)
-    assert value == (x[0, :, 0].mean() - x0[:, 0].mean()) / params.length
+    # the field's contact centroid, which the envs reward
+    m0, m = substrate.friction.evaluate(x0)[0], substrate.friction.evaluate(x[0])[0]
+    moved = m @ x[0, :, 0] / m.sum() - m0 @ x0[:, 0] / m0.sum()
+    assert value == pytest.approx(moved / params.length, rel=1e-12, abs=1e-16)
+    assert abs(moved - (x[0, :, 0].mean() - x0[:, 0].mean())) > 1e-6  # not the nodes' mean
