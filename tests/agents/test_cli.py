@@ -13,7 +13,8 @@ from crawl_agents.errors import UserError
 WORM_KEYWORDS = (
     "action_mode, bend_stiffness, ctrl_cost_weight, dt, friction, friction_control, k_max, "
     "length, max_moment, min_friction, mu_n, mu_t, n_segments, n_substeps, newton_tol, "
-    "omega_max, render_mode, reset_noise_scale, stretch_stiffness, wave_time_constant"
+    "omega_max, render_mode, reset_noise_scale, stretch_stiffness, substrate, "
+    "wave_time_constant"
 )
 
 
@@ -76,7 +77,7 @@ def test_a_missing_config_file(write, capsys):
             "env_id: crawl_env/Nope-v0\n",
             "env_id 'crawl_env/Nope-v0' is not registered; known: crawl_env/Sheet-v0, "
             "crawl_env/Worm-v0, crawl_env/WormGoal-v0, crawl_env/WormLift-v0, "
-            "crawl_env/WormTurn-v0, crawl_env/WormWave-v1",
+            "crawl_env/WormTerrain-v0, crawl_env/WormTurn-v0, crawl_env/WormWave-v1",
         ),
         (
             "ppo: [\n",
