@@ -37,7 +37,7 @@ def test_a_mistyped_keyword_names_the_env_class_suggests_the_closest_and_lists_t
         "'n_segments'?); valid keywords: action_mode, bend_stiffness, ctrl_cost_weight, dt, "
         "friction, friction_control, k_max, length, max_moment, min_friction, mu_n, mu_t, "
         "n_segments, n_substeps, newton_tol, omega_max, render_mode, reset_noise_scale, "
-        "stretch_stiffness, wave_time_constant"
+        "stretch_stiffness, substrate, wave_time_constant"
     )
 
 
