@@ -105,6 +105,12 @@ def add_eval_parser(subparsers) -> None:
         "actions with 4x substeps and newton_tol/100; report the change",
     )
     parser.add_argument(
+        "--trust-pickles",
+        action="store_true",
+        help="load the pickled vecnormalize.pkl of a run written before vecnormalize.npz "
+        "(a pickle can run any code: only for runs from a source you trust)",
+    )
+    parser.add_argument(
         "--no-optimum",
         action="store_true",
         help="skip the comparison with the optimal periodic gait (computed once per worm)",
@@ -143,6 +149,11 @@ def add_optimize_parser(subparsers) -> None:
         source = sub.add_mutually_exclusive_group()
         source.add_argument("--run", metavar="RUN_DIR", help="a run's env; its policy starts too")
         source.add_argument("--config", help="a YAML experiment file's env")
+        sub.add_argument(
+            "--trust-pickles",
+            action="store_true",
+            help="with --run: load its pickled vecnormalize.pkl (a run written before .npz)",
+        )
         sub.add_argument("--env-id", default=DEFAULT_ENV_ID, help=f"default: {DEFAULT_ENV_ID}")
         sub.add_argument("--env-kwargs", type=json_mapping, default={}, help="env kwargs, JSON")
         sub.add_argument(

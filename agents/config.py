@@ -55,6 +55,17 @@ class PPOConfig:
     net_arch: list[int] = field(default_factory=lambda: [64, 64])
     """Hidden layer sizes, shared by the separate policy and value networks."""
 
+    def policy_kwargs(self) -> dict:
+        """The policy's keywords (``PPO(policy_kwargs=...)``, ``ActorCriticPolicy(...)``):
+        separate policy and value networks of ``net_arch``, ``log_std_init``."""
+        return {"net_arch": {"pi": list(self.net_arch), "vf": list(self.net_arch)},
+                "log_std_init": self.log_std_init}  # fmt: skip
+
+    def algorithm_kwargs(self) -> dict:
+        """The others, PPO's own keywords."""
+        hyper = dataclasses.asdict(self)
+        return {k: v for k, v in hyper.items() if k not in ("net_arch", "log_std_init")}
+
 
 VECTORIZATIONS = ("native", "dummy", "subprocess")
 

@@ -141,7 +141,7 @@ def evaluate_policy(
 
 def main(args) -> dict:
     """The ``crawl eval`` command; ``args`` from ``crawl_agents.cli``."""
-    model, obs_normalizer, cfg, run_dir = runfiles.load_run(Path(args.run))
+    model, obs_normalizer, cfg, run_dir = runfiles.load_run(Path(args.run), args.trust_pickles)
     seed = cfg.eval_seed
     result = evaluate_policy(model, obs_normalizer, cfg, args.episodes, seed, render=args.video)
     summary = {"env_id": cfg.env_id, "episodes": args.episodes, **result["summary"]}

@@ -36,12 +36,12 @@ def env_of(args) -> tuple[str, dict]:
     return args.env_id, args.env_kwargs
 
 
-def policy_actions(run_dir: str | None) -> np.ndarray | None:
+def policy_actions(run_dir: str | None, trust_pickles: bool = False) -> np.ndarray | None:
     """The actions of one deterministic episode of the run's policy (a worm in moments mode
     that does not lift only: its actions are moments)."""
     if not run_dir:
         return None
-    model, obs_normalizer, cfg, _ = load_run(Path(run_dir))
+    model, obs_normalizer, cfg, _ = load_run(Path(run_dir), trust_pickles)
     config = entry_of(cfg.env_id).configure(cfg.env_kwargs)
     if config.action_mode != "moments" or config.friction_control:
         return None
@@ -88,7 +88,7 @@ def main_periodic(args) -> dict:
     env_id, env_kwargs = env_of(args)
     config, steps = worm_setup(env_id, env_kwargs)
     print(f"{env_id} {env_kwargs or ''}: periodic gaits of {list(args.periods)} steps")
-    policy = policy_actions(args.run)
+    policy = policy_actions(args.run, args.trust_pickles)
     result = periodic_optimum(env_id, env_kwargs, policy, args.periods, args.random_starts,
                               args.seed, args.maxiter)  # fmt: skip
     controls = tile(np.asarray(result["theta"]), steps)
@@ -110,7 +110,7 @@ def main_episode(args) -> dict:
     """``crawl optimize worm-episode``."""
     env_id, env_kwargs = env_of(args)
     config, steps = worm_setup(env_id, env_kwargs)
-    actions = policy_actions(args.run)
+    actions = policy_actions(args.run, args.trust_pickles)
     if actions is not None:
         start, origin = config.moments_of(actions), "policy"
     else:

@@ -3,18 +3,20 @@ last checkpoint, and read back with one-line errors.
 
 * Every file is written atomically: to a temporary file in the same directory, flushed to
   disk, then renamed over the old one (``atomic_write``).
-* A checkpoint is a *set*: ``model.zip``, ``vecnormalize.pkl`` (when normalising) and
-  ``progress.json`` (timesteps, wall-clock, solver failures, the file sizes), written
-  together into ``checkpoint.tmp/``; then the old ``checkpoint/`` becomes
+* A checkpoint is a *set*: ``model.zip``, ``vecnormalize.npz`` (when normalising: plain
+  arrays) and ``progress.json`` (timesteps, wall-clock, solver failures, the file sizes),
+  written together into ``checkpoint.tmp/``; then the old ``checkpoint/`` becomes
   ``checkpoint.prev/`` and ``checkpoint.tmp/`` becomes ``checkpoint/``. Until the new set is
   complete the previous one is untouched, and one earlier set is always kept.
   ``checkpoint_sets`` lists the complete sets, newest first: ``--resume`` takes the first
-  that loads.
+  that loads; ``damaged_sets`` names the sets that are there but not complete, which
+  ``--resume`` refuses rather than take the run for one with no checkpoint.
 * On resume, ``trim_logs`` drops what the killed run logged after its checkpoint (TensorBoard
   events, ``eval_history.csv`` rows), so no step is logged twice.
-* ``load_model`` / ``load_normalizer`` check that the files are readable and match the env,
-  and say in one line which file is wrong and what to do (``crawl_agents.errors.UserError``);
-  ``load_run`` reads a run back: its policy, its normaliser and its config.
+* ``load_model`` / ``load_training_normalizer`` (resuming) and ``load_run`` (evaluating)
+  check that the files are readable and match the env, and say in one line which file is
+  wrong and what to do (``crawl_agents.errors.UserError``); ``load_run`` executes nothing
+  in the run's files (``crawl_agents.policies``).
 """
 
 from __future__ import annotations
@@ -24,17 +26,23 @@ import csv
 import io
 import json
 import os
-import pickle
 import shutil
-import zipfile
 from pathlib import Path
 
 from crawl_agents.errors import UserError, one_line, user_errors
+from crawl_agents.policies import (
+    UnreadableFile,
+    check_model_matches,
+    load_policy,
+    load_statistics,
+    model_data,
+    save_statistics,
+)
 
 CHECKPOINT = "checkpoint"
 PREVIOUS = "checkpoint.prev"
 PARTIAL = "checkpoint.tmp"
-MODEL, STATS, PROGRESS = "model.zip", "vecnormalize.pkl", "progress.json"
+MODEL, STATS, PROGRESS = "model.zip", "vecnormalize.npz", "progress.json"
 
 
 def atomic_write(path: Path, write) -> None:
@@ -77,8 +85,8 @@ def save_checkpoint(model, run_dir: Path, progress: dict) -> Path:
     partial.mkdir(parents=True)
     atomic_write(partial / MODEL, model.save)
     venv = model.get_env()
-    if isinstance(venv, VecNormalize):  # what VecNormalize.save writes, atomically
-        atomic_write(partial / STATS, lambda stream: pickle.dump(venv, stream))
+    if isinstance(venv, VecNormalize):  # plain arrays, never a pickle
+        atomic_write(partial / STATS, lambda stream: save_statistics(venv, stream))
     sizes = {p.name: p.stat().st_size for p in partial.iterdir()}
     write_json(partial / PROGRESS, {**progress, "files": sizes})  # last: marks it complete
     if current.exists():
@@ -88,15 +96,30 @@ def save_checkpoint(model, run_dir: Path, progress: dict) -> Path:
     return current
 
 
-def read_progress(directory: Path) -> dict | None:
-    """``progress.json`` of a complete checkpoint set, or None if the set is incomplete."""
+def inspect_set(directory: Path) -> tuple[dict | None, str | None]:
+    """``(progress, None)`` for a complete checkpoint set, ``(None, what is wrong)`` for
+    another: its ``progress.json`` missing or unreadable, a file missing or of another size
+    than ``progress.json`` records."""
     try:
         progress = json.loads((directory / PROGRESS).read_text())
-        sizes = progress["files"]
-        complete = all((directory / name).stat().st_size == size for name, size in sizes.items())
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    return progress if complete else None
+        sizes = dict(progress["files"])
+        int(progress["timesteps"])
+    except FileNotFoundError:
+        return None, f"no {PROGRESS}"
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None, f"{PROGRESS} cannot be read"
+    for name, size in sizes.items():
+        path = directory / name
+        if not path.is_file():
+            return None, f"no {name}"
+        if path.stat().st_size != size:
+            return None, f"{name} has {path.stat().st_size:,} of its {size:,} bytes"
+    return progress, None
+
+
+def read_progress(directory: Path) -> dict | None:
+    """``progress.json`` of a complete checkpoint set, or None if the set is incomplete."""
+    return inspect_set(directory)[0]
 
 
 def checkpoint_sets(run_dir: Path) -> list[tuple[Path, dict]]:
@@ -107,6 +130,20 @@ def checkpoint_sets(run_dir: Path) -> list[tuple[Path, dict]]:
         if progress is not None:
             sets.append((run_dir / name, progress))
     return sorted(sets, key=lambda item: item[1]["timesteps"], reverse=True)
+
+
+def damaged_sets(run_dir: Path) -> list[str]:
+    """``checkpoint/`` and ``checkpoint.prev/`` when they exist but are not complete, each
+    as ``name/ (what is wrong)``. Both are only ever renamed complete sets, so an
+    incomplete one is damage (a disk, a copy, a hand), never a save in progress; an
+    incomplete ``checkpoint.tmp/`` is one, and is not listed."""
+    damaged = []
+    for name in (CHECKPOINT, PREVIOUS):
+        if (run_dir / name).exists():
+            _, damage = inspect_set(run_dir / name)
+            if damage is not None:
+                damaged.append(f"{name}/ ({damage})")
+    return damaged
 
 
 def publish(run_dir: Path, checkpoint: Path) -> list[Path]:
@@ -120,8 +157,39 @@ def publish(run_dir: Path, checkpoint: Path) -> list[Path]:
     return written
 
 
-class UnreadableFile(UserError):
-    """A run file that is truncated or corrupted."""
+LEGACY_STATS = "vecnormalize.pkl"  # the statistics of runs written before .npz: a pickle
+
+
+def check_model_file(path: Path, env_id: str, env, where: str, what_to_do: str) -> None:
+    """Refuse an unreadable model file, or one for another env id or other spaces."""
+    check_model_matches(path, model_data(path, what_to_do), env_id, env, where)
+
+
+def load_model(path: Path, env_id: str, venv, where: str, what_to_do: str, **kwargs):
+    """``PPO.load(path)`` on the training envs ``venv`` once the file is readable and
+    matches them: what ``--resume`` continues. It unpickles the zip's data (SB3's
+    format): resuming a run trusts it."""
+    from stable_baselines3 import PPO
+
+    check_model_file(path, env_id, venv, where, what_to_do)
+    with readable(path, what_to_do):
+        model = PPO.load(path, env=venv, device="cpu", **kwargs)
+    model.crawl_env_id = env_id
+    return model
+
+
+def load_training_normalizer(directory: Path, venv, what_to_do: str):
+    """``venv`` wrapped in the VecNormalize of a checkpoint set (its ``vecnormalize.npz``,
+    or for a run written before it, its pickle: resuming trusts the run), or ``venv`` if
+    the set has none."""
+    if (directory / STATS).exists():
+        return load_statistics(directory / STATS, venv, True, what_to_do)
+    if (directory / LEGACY_STATS).exists():
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        with readable(directory / LEGACY_STATS, what_to_do):
+            return VecNormalize.load(str(directory / LEGACY_STATS), venv)
+    return venv
 
 
 @contextlib.contextmanager
@@ -132,62 +200,13 @@ def readable(path: Path, what_to_do: str):
     except UserError:
         raise
     except Exception as error:  # a torn zip, a bad pickle, a wrong JSON: all unreadable
-        raise UnreadableFile(
-            f"{path} cannot be read ({one_line(error)}): it is truncated or corrupted; {what_to_do}"
-        ) from error
+        raise UnreadableFile(path, one_line(error), what_to_do) from error
 
 
-def model_data(path: Path, what_to_do: str) -> dict:
-    """The saved attributes of an SB3 model (spaces, ``crawl_env_id``), without its weights."""
-    from stable_baselines3.common.save_util import json_to_data
-
+def read_json(path: Path, what_to_do: str):
+    """A run file's JSON; one line naming the file and ``what_to_do`` if it is torn."""
     with readable(path, what_to_do):
-        with zipfile.ZipFile(path) as archive:
-            return json_to_data(archive.read("data").decode())
-
-
-def check_model_matches(path: Path, data: dict, env_id: str, env, where: str) -> None:
-    """Refuse a model trained on another env id, or whose spaces differ from ``env``'s."""
-    trained_on = data.get("crawl_env_id")
-    if trained_on is not None and trained_on != env_id:
-        raise UserError(
-            f"{path} is a policy for {trained_on}, but {where} is {env_id}: "
-            f"use it with a run of {trained_on}"
-        )
-    for name in ("observation_space", "action_space"):
-        if data[name] != getattr(env, name):
-            raise UserError(
-                f"{path}: the policy's {name.replace('_', ' ')} {data[name]} does not match "
-                f"{env_id} as {where} configures it ({getattr(env, name)})"
-            )
-
-
-def check_model_file(path: Path, env_id: str, env, where: str, what_to_do: str) -> None:
-    """Refuse an unreadable model file, or one for another env id or other spaces."""
-    check_model_matches(path, model_data(path, what_to_do), env_id, env, where)
-
-
-def load_model(path: Path, env_id: str, env, where: str, what_to_do: str, **kwargs):
-    """``PPO.load(path)`` once the file is readable and matches ``env`` (spaces of one env,
-    or a VecEnv to train on, passed on as ``env=`` when it is one)."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecEnv
-
-    check_model_file(path, env_id, env, where, what_to_do)
-    if isinstance(env, VecEnv):
-        kwargs["env"] = env
-    with readable(path, what_to_do):
-        model = PPO.load(path, device="cpu", **kwargs)
-    model.crawl_env_id = env_id
-    return model
-
-
-def load_normalizer(path: Path, venv, what_to_do: str):
-    """``VecNormalize.load(path, venv)`` with a one-line error for an unreadable file."""
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    with readable(path, what_to_do):
-        return VecNormalize.load(str(path), venv)
+        return json.loads(Path(path).read_text())
 
 
 def trim_logs(run_dir: Path, timesteps: int) -> None:
@@ -236,12 +255,14 @@ def _trim_events(path: Path, timesteps: int) -> None:
     atomic_write(path, lambda stream: stream.write(buffer.getvalue()))
 
 
-def load_run(path: Path):
-    """Load a policy, its ``vecnormalize.pkl`` (the one next to it, if any) and the run's
-    ``config.yaml``: ``(model, obs_normalizer or None, config, run dir)``. ``path`` is a run
-    dir (its ``model.zip``) or a model file in a run dir or in one of its checkpoint sets.
-    The policy must be for the run's env id and spaces."""
-    from stable_baselines3.common.vec_env import DummyVecEnv
+def load_run(path: Path, trust_pickles: bool = False):
+    """Load a policy, its normalisation statistics (those next to it, if any) and the run's
+    ``config.yaml``: ``(policy, obs_normalizer or None, config, run dir)``. ``path`` is a
+    run dir (its ``model.zip``) or a model file in a run dir or in one of its checkpoint
+    sets. The policy must be for the run's env id and spaces. Nothing in the files is
+    executed (``crawl_agents.policies``); the pickled statistics of a run written before
+    ``vecnormalize.npz`` are read only with ``trust_pickles``."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from crawl_agents.config import load_config, make_env  # the train extra (yaml)
 
@@ -258,10 +279,21 @@ def load_run(path: Path):
         f"evaluate another copy ({run_dir}/model.zip, or the model.zip of its checkpoint/ or "
         f"checkpoint.prev/), or resume the run: crawl train --resume {run_dir}"
     )
-    model = load_model(model_path, cfg.env_id, env, f"run {run_dir}", what_to_do)
-    stats_path = model_path.parent / STATS
+    check_model_file(model_path, cfg.env_id, env, f"run {run_dir}", what_to_do)
+    policy = load_policy(model_path, cfg, env, what_to_do)
+    stats, legacy = model_path.parent / STATS, model_path.parent / LEGACY_STATS
+    venv = DummyVecEnv([lambda: env])
     obs_normalizer = None
-    if stats_path.exists():
-        obs_normalizer = load_normalizer(stats_path, DummyVecEnv([lambda: env]), what_to_do)
+    if stats.exists():
+        obs_normalizer = load_statistics(stats, venv, False, what_to_do)
+    elif legacy.exists():
+        if not trust_pickles:
+            raise UserError(
+                f"{legacy} is a pickle, which runs any code it holds when loaded (this run "
+                f"was written before statistics were stored as {STATS}); if you trust its "
+                f"source, pass --trust-pickles"
+            )
+        with readable(legacy, what_to_do):
+            obs_normalizer = VecNormalize.load(str(legacy), venv)
         obs_normalizer.training = False
-    return model, obs_normalizer, cfg, run_dir
+    return policy, obs_normalizer, cfg, run_dir

@@ -4,8 +4,8 @@ A run dir holds:
 
 =====================  =====================================================================
 config.yaml            the resolved config (every field, after command-line overrides)
-model.zip              final policy; ``vecnormalize.pkl`` its observation/reward statistics
-checkpoint/            the latest checkpoint set: model.zip + vecnormalize.pkl + progress.json
+model.zip              final policy; ``vecnormalize.npz`` its observation/reward statistics
+checkpoint/            the latest checkpoint set: model.zip + vecnormalize.npz + progress.json
                        (timesteps, wall-clock, solver failures); ``checkpoint.prev/`` the
                        one before it. What ``--resume`` starts from (``crawl_agents.runfiles``)
 eval_history.csv       periodic deterministic evaluation (timesteps, speeds in L/s)
@@ -28,6 +28,7 @@ import csv
 import dataclasses
 import functools
 import importlib.util
+import itertools
 import shutil
 import time
 from pathlib import Path
@@ -196,20 +197,15 @@ def build_model(cfg: ExperimentConfig, run_dir: Path) -> PPO:
         venv = VecNormalize(
             venv, norm_obs=cfg.normalize_obs, norm_reward=cfg.normalize_reward, gamma=cfg.ppo.gamma
         )
-    hyper = dataclasses.asdict(cfg.ppo)
-    policy_kwargs = {
-        "net_arch": {"pi": hyper.pop("net_arch"), "vf": list(cfg.ppo.net_arch)},
-        "log_std_init": hyper.pop("log_std_init"),
-    }
     model = PPO(
         "MlpPolicy",
         venv,
-        policy_kwargs=policy_kwargs,
+        policy_kwargs=cfg.ppo.policy_kwargs(),
         seed=cfg.seed,
         device="cpu",
         tensorboard_log=tensorboard_dir(run_dir),
         verbose=0,
-        **hyper,
+        **cfg.ppo.algorithm_kwargs(),
     )
     model.crawl_env_id = cfg.env_id  # saved in model.zip: eval and --resume check it
     return model
@@ -217,7 +213,12 @@ def build_model(cfg: ExperimentConfig, run_dir: Path) -> PPO:
 
 def load_checkpoint(cfg: ExperimentConfig, run_dir: Path) -> tuple[PPO | None, dict]:
     """PPO and VecNormalize stats from the newest complete checkpoint set that loads, on
-    fresh training envs, and its progress; ``(None, {})`` if the run has none yet."""
+    fresh training envs, and its progress; ``(None, {})`` if the run has none yet.
+
+    A run whose sets are all damaged or unreadable, or that has a model but no set, is
+    refused (``UserError``) before anything in it changes: it is never taken for a run
+    with no checkpoint, which would start again from 0 and overwrite its logs."""
+    damaged = runfiles.damaged_sets(run_dir)
     failures = []
     for directory, progress in runfiles.checkpoint_sets(run_dir):
         venv = make_vec_env(cfg)
@@ -227,26 +228,32 @@ def load_checkpoint(cfg: ExperimentConfig, run_dir: Path) -> tuple[PPO | None, d
             runfiles.check_model_file(
                 directory / runfiles.MODEL, cfg.env_id, venv, where, what_to_do
             )
-            if (directory / runfiles.STATS).exists():
-                venv = runfiles.load_normalizer(directory / runfiles.STATS, venv, what_to_do)
+            venv = runfiles.load_training_normalizer(directory, venv, what_to_do)
             model = runfiles.load_model(
                 directory / runfiles.MODEL, cfg.env_id, venv, where, what_to_do,
                 tensorboard_log=tensorboard_dir(run_dir),
             )  # fmt: skip
         except runfiles.UnreadableFile as error:
             venv.close()
-            print(error, flush=True)
-            failures.append(error)
+            failures.append(f"{directory.name}/ ({error.path.name}: {error.reason})")
             continue
+        for damage in [*damaged, *failures]:
+            print(f"{run_dir}: checkpoint set {damage} is damaged: not resuming from it")
         print(
             f"resuming {run_dir} from {directory.name}/ at {progress['timesteps']} timesteps",
             flush=True,
         )
         return model, progress
-    if failures:
+    if damaged or failures:
         raise UserError(
-            f"no checkpoint of {run_dir} can be read; start a new run with crawl train "
-            f"{run_dir / 'config.yaml'}"
+            f"--resume {run_dir}: no checkpoint set can be read: "
+            f"{', '.join([*damaged, *failures])}; nothing in the run was changed. Start a new "
+            f"run with crawl train {run_dir / 'config.yaml'}"
+        )
+    if (run_dir / runfiles.MODEL).exists():
+        raise UserError(
+            f"--resume {run_dir}: the run has a model but no checkpoint set to resume from; "
+            f"nothing in it was changed. Start a new run with crawl train {run_dir / 'config.yaml'}"
         )
     print(f"{run_dir} has no checkpoint yet: starting it from timestep 0", flush=True)
     return None, {}
@@ -257,12 +264,19 @@ def tensorboard_dir(run_dir: Path) -> str | None:
 
 
 def new_run_dir(cfg: ExperimentConfig, out: Path) -> Path:
-    """Create ``out/<env>-seed<S>-<time>/`` with its ``config.yaml``."""
-    name = cfg.env_id.split("/")[-1]
-    run_dir = out / f"{name}-seed{cfg.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
-    run_dir.mkdir(parents=True, exist_ok=False)
-    save_config(cfg, run_dir / "config.yaml")
-    return run_dir
+    """Create ``out/<env>-seed<S>-<time>/`` with its ``config.yaml``; when a run started in
+    the same second has that name, ``...-<time>-2/``, ``-3/`` ... (each ``mkdir`` claims
+    its name atomically, so runs started at once never share a dir)."""
+    name = f"{cfg.env_id.split('/')[-1]}-seed{cfg.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out.mkdir(parents=True, exist_ok=True)
+    for attempt in itertools.count(1):
+        run_dir = out / (name if attempt == 1 else f"{name}-{attempt}")
+        try:
+            run_dir.mkdir()
+        except FileExistsError:
+            continue
+        save_config(cfg, run_dir / "config.yaml")
+        return run_dir
 
 
 def train(
@@ -343,6 +357,11 @@ def main(args) -> dict:
     dir exists; a start that fails before its first checkpoint leaves no run dir behind.
     """
     run_dir = Path(args.resume) if args.resume else None
+    if run_dir is not None and args.config:
+        raise UserError(
+            f"give a CONFIG file or --resume RUN_DIR, not both: a resumed run keeps its own "
+            f"config ({run_dir / 'config.yaml'}); --timesteps sets the new total"
+        )
     if run_dir is not None:
         if not (run_dir / "config.yaml").is_file():
             raise UserError(f"--resume {run_dir}: not a run dir (it has no config.yaml)")

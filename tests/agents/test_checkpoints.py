@@ -35,7 +35,7 @@ def test_a_checkpoint_is_a_complete_set_and_the_previous_set_is_kept(tmp_path):
     assert [directory.name for directory, _ in sets] == ["checkpoint", "checkpoint.prev"]
     for directory, progress in sets:
         assert sorted(p.name for p in directory.iterdir()) == [
-            "model.zip", "progress.json", "vecnormalize.pkl",
+            "model.zip", "progress.json", "vecnormalize.npz",
         ]  # fmt: skip
         assert progress["env_id"] == TINY["env_id"]
     assert [progress["timesteps"] for _, progress in sets] == [512, 256]
@@ -207,10 +207,10 @@ def test_a_truncated_model_is_one_line_naming_the_file_and_what_to_do(tmp_path, 
     )
 
 
-def test_a_corrupted_normalizer_is_one_line_naming_the_file(tmp_path, capsys):
+def test_corrupted_statistics_are_one_line_naming_the_file(tmp_path, capsys):
     run_dir = trained_run(tmp_path)
-    stats = run_dir / "vecnormalize.pkl"
-    stats.write_bytes(b"not a pickle")
+    stats = run_dir / "vecnormalize.npz"
+    stats.write_bytes(b"not an npz")
     with pytest.raises(SystemExit):
         main(["eval", str(run_dir)])
     err = capsys.readouterr().err
@@ -220,12 +220,12 @@ def test_a_corrupted_normalizer_is_one_line_naming_the_file(tmp_path, capsys):
 
 def test_resume_falls_back_to_the_previous_set_when_the_latest_is_corrupted(tmp_path, capsys):
     run_dir = trained_run(tmp_path)
-    latest = run_dir / "checkpoint" / "vecnormalize.pkl"
+    latest = run_dir / "checkpoint" / "vecnormalize.npz"
     size = latest.stat().st_size
     latest.write_bytes(b"x" * size)  # same size, so the set looks complete: a bad disk
     main(["train", "--resume", str(run_dir), "--timesteps", "768", "--no-progress"])
     out = capsys.readouterr().out
-    assert f"{latest} cannot be read (" in out
+    assert f"checkpoint set checkpoint/ (vecnormalize.npz: " in out
     assert f"resuming {run_dir} from checkpoint.prev/ at 256 timesteps" in out
     assert json.loads((run_dir / "metrics.json").read_text())["timesteps"] == 768
 
@@ -259,9 +259,10 @@ def test_a_policy_whose_spaces_differ_is_refused_even_without_an_env_id(tmp_path
     model.save(worm / "model.zip")
     with pytest.raises(SystemExit):
         main(["eval", str(worm)])
-    err = capsys.readouterr().err
-    assert err.startswith(f"crawl eval: {worm}/model.zip: the policy's observation space Box(")
-    assert f"does not match crawl_env/Worm-v0 as run {worm} configures it (Box(" in err
+    assert capsys.readouterr().err == (
+        f"crawl eval: {worm}/model.zip: the policy's observation space (shape (42,), float32) "
+        f"does not match crawl_env/Worm-v0 as run {worm} configures it (shape (14,), float32)\n"
+    )  # one line, not the spaces' bounds as numpy arrays
 
 
 def test_resuming_a_run_killed_after_its_last_step_publishes_it(tmp_path, capsys):

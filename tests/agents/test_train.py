@@ -27,7 +27,7 @@ def eval_rows(run_dir):
 def test_trained_model_saves_reloads_and_evaluates(run_dir):
     metrics = train(config_from_dict(TINY), run_dir, progress="none")
     assert metrics["timesteps"] == 512
-    for name in ("config.yaml", "model.zip", "vecnormalize.pkl", "metrics.json"):
+    for name in ("config.yaml", "model.zip", "vecnormalize.npz", "metrics.json"):
         assert (run_dir / name).exists(), name
     assert metrics["best_gait_seconds"] == metrics["episode_seconds"] == 50.0
     model, obs_normalizer, cfg, _ = load_run(run_dir)
