@@ -11,11 +11,10 @@ lifting its two-band cycle. ``crawl train`` writes the best gait to the run dir
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from crawl_agents.families import best_for, family_of
-from crawl_agents.runfiles import write_json
+from crawl_agents.runfiles import read_record, write_json
 from crawl_agents.tasks import measure_of
 from crawl_env import entry_of
 
@@ -71,7 +70,7 @@ def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) ->
     for an env no family drives (nothing stored)."""
     path = run_dir / "baseline.json" if run_dir is not None else None
     if path is not None and path.exists():
-        return json.loads(path.read_text())
+        return read_record(path, "delete it to search the best gait again")
     gait = best_for(env_id, env_kwargs)
     if path is not None and gait is not None:
         write_json(path, gait)

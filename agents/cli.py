@@ -23,7 +23,9 @@ with status 130 and no traceback (crawl train prints its resume command last).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import json
 import sys
 
 from crawl_agents.errors import UserError, json_mapping, require_extra
@@ -97,7 +99,11 @@ def add_eval_parser(subparsers) -> None:
         "--episodes", type=int, default=3, help="deterministic episodes (default: 3)"
     )
     parser.add_argument("--video", action="store_true", help="also write eval.gif")
-    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="print the summary as one JSON document on stdout (every message on stderr)",
+    )
     parser.add_argument(
         "--verify",
         action="store_true",
@@ -263,12 +269,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def run_command(args) -> None:
+    """Run the parsed command. With ``--json`` everything it prints goes to stderr, and
+    stdout gets the one JSON document it returns."""
+    if not getattr(args, "json", False):
+        args.command(args)
+        return
+    with contextlib.redirect_stdout(sys.stderr):
+        document = args.command(args)
+    print(json.dumps(document, indent=2))
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run a command; a ``UserError`` is one line on stderr and exit status 2 (with
     ``--debug`` the traceback instead), Ctrl-C exit status 130 without a traceback."""
     args = build_parser().parse_args(argv)
     try:
-        args.command(args)
+        run_command(args)
     except UserError as error:
         if args.debug:
             raise

@@ -166,14 +166,30 @@ def main(args) -> dict:
     if args.video:
         written.append(run_dir / "eval.gif")
         write_gif(first["frames"], written[-1], unwrapped.metadata["render_fps"])
-    written.append(run_dir / "eval.json")
+    written.append(record_path(run_dir, summary))
     runfiles.write_json(written[-1], summary)
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
+    if not args.json:  # with --json the command line prints the summary, alone on stdout
         print_summary(summary)
-        runfiles.wrote(written)
+    runfiles.wrote(written)
     return summary
+
+
+def record_path(run_dir: Path, summary: dict) -> Path:
+    """Where the evaluation is recorded: ``eval.json``, unless that holds a verified
+    evaluation (``--verify``) and this one is not: then ``eval_unverified.json``, and a
+    line says so. A verified record is replaced only by another verified one."""
+    path = run_dir / "eval.json"
+    if "verify_relative_change" in summary or not path.exists():
+        return path
+    try:
+        verified = "verify_relative_change" in json.loads(path.read_text())
+    except (OSError, ValueError, TypeError):
+        verified = False
+    if not verified:
+        return path
+    print(f"{path} holds a verified evaluation: kept; this one is in eval_unverified.json "
+          f"(crawl eval --verify replaces eval.json)")  # fmt: skip
+    return run_dir / "eval_unverified.json"
 
 
 def optimum_summary(run_dir: Path, cfg: ExperimentConfig, summary: dict) -> dict:

@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from crawl_agents.optimize import periodic_optimum, speed_of, tile, worm_setup
+from crawl_agents.phases import phase
+from crawl_agents.runfiles import read_record, write_json
 from crawl_env import entry_of
 from crawl_env.bodies.worm import WormBody
 from crawl_env.tasks.forward import Forward
@@ -66,8 +68,7 @@ def record_key(record: dict) -> dict | None:
         return None
 
 
-def load_or_compute_optimum(run_dir: Path | None, env_id: str, env_kwargs: dict,
-                            log=print) -> dict:  # fmt: skip
+def load_or_compute_optimum(run_dir: Path | None, env_id: str, env_kwargs: dict) -> dict:
     """The periodic optimum of the env's worm: ``run_dir/optimum.json`` when it is this
     worm's, else the user cache, else computed and stored in both."""
     key = optimum_key(env_id, env_kwargs)
@@ -75,24 +76,24 @@ def load_or_compute_optimum(run_dir: Path | None, env_id: str, env_kwargs: dict,
     local = run_dir / "optimum.json" if run_dir is not None else None
     for path in (local, cached):
         if path is not None and path.exists():
-            record = json.loads(path.read_text())
+            record = read_record(path, "delete it to compute the optimum again")
             if record_key(record) == key:
                 break
     else:
-        log("computing the optimal periodic gait of this worm (once per worm; about a minute)")
-        record = periodic_optimum(env_id, {**env_kwargs, **NO_LIFTING}, log=lambda *_: None)
+        with phase("computing the optimal periodic gait of this worm (once per worm; about a "
+                   "minute on 2 cores)", announce_after=0.0):  # fmt: skip
+            record = periodic_optimum(env_id, {**env_kwargs, **NO_LIFTING}, log=lambda *_: None)
         cached.parent.mkdir(parents=True, exist_ok=True)
-        cached.write_text(json.dumps(record, indent=2))
+        write_json(cached, record)  # atomically, as every run file
     if local is not None and not local.exists():
-        local.write_text(json.dumps(record, indent=2))
+        write_json(local, record)
     return record
 
 
-def optimum_over(run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float,
-                 log=print) -> dict:  # fmt: skip
+def optimum_over(run_dir: Path | None, env_id: str, env_kwargs: dict, seconds: float) -> dict:
     """The optimal periodic gait's speed over ``seconds`` from the straight start, as
     ``crawl eval`` reports it: ``optimum_gait`` (period), ``optimum_speed``."""
-    record = load_or_compute_optimum(run_dir, env_id, env_kwargs, log)
+    record = load_or_compute_optimum(run_dir, env_id, env_kwargs)
     speed = record["speed"]
     if abs(seconds - record["seconds"]) > 1e-9:
         config, _ = worm_setup(env_id, {**env_kwargs, **NO_LIFTING})

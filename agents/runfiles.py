@@ -49,10 +49,14 @@ def atomic_write(path: Path, write) -> None:
     """``write(stream)`` into a binary temporary file next to ``path``, then rename it."""
     path = Path(path)
     partial = path.with_name(f".{path.name}.partial")
-    with open(partial, "wb") as stream:
-        write(stream)
-        stream.flush()
-        os.fsync(stream.fileno())
+    try:
+        with open(partial, "wb") as stream:
+            write(stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+    except BaseException:  # a full disk, Ctrl-C: nothing torn is left behind
+        partial.unlink(missing_ok=True)
+        raise
     os.replace(partial, path)
 
 
@@ -203,10 +207,14 @@ def readable(path: Path, what_to_do: str):
         raise UnreadableFile(path, one_line(error), what_to_do) from error
 
 
-def read_json(path: Path, what_to_do: str):
-    """A run file's JSON; one line naming the file and ``what_to_do`` if it is torn."""
+def read_record(path: Path, what_to_do: str) -> dict:
+    """A run file's JSON object (``baseline.json``, ``optimum.json``, ``eval.json``); one
+    line naming the file and ``what_to_do`` if it is torn or not an object."""
     with readable(path, what_to_do):
-        return json.loads(Path(path).read_text())
+        record = json.loads(Path(path).read_text())
+        if not isinstance(record, dict):
+            raise ValueError(f"a JSON {type(record).__name__}, not an object")
+    return record
 
 
 def trim_logs(run_dir: Path, timesteps: int) -> None:

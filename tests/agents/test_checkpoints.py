@@ -225,7 +225,7 @@ def test_resume_falls_back_to_the_previous_set_when_the_latest_is_corrupted(tmp_
     latest.write_bytes(b"x" * size)  # same size, so the set looks complete: a bad disk
     main(["train", "--resume", str(run_dir), "--timesteps", "768", "--no-progress"])
     out = capsys.readouterr().out
-    assert f"checkpoint set checkpoint/ (vecnormalize.npz: " in out
+    assert "checkpoint set checkpoint/ (vecnormalize.npz: " in out
     assert f"resuming {run_dir} from checkpoint.prev/ at 256 timesteps" in out
     assert json.loads((run_dir / "metrics.json").read_text())["timesteps"] == 768
 
