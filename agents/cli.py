@@ -12,6 +12,7 @@
     crawl paper example1 | example2 | theory     # the paper's figures; theory: finite strain
     crawl paper optimum                          # the optimal gait against K and max_moment
     crawl paper turning                          # shape cycles turn the worm, centroid fixed
+    crawl paper curvature --out DIR              # the sheet on a cylinder and a sphere
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
@@ -26,6 +27,7 @@ import argparse
 import contextlib
 import importlib
 import json
+import os
 import sys
 
 from crawl_agents.errors import UserError, json_mapping, require_extra
@@ -36,6 +38,7 @@ PAPER_EXAMPLES = {
     "theory": "crawl_agents.paper.theory",  # finite-strain sheet: net displacement per cycle
     "optimum": "crawl_agents.paper.optimum",  # the worm's optimal gait against K and max_moment
     "turning": "crawl_agents.paper.turning",  # the worm turning with its centroid fixed (tables)
+    "curvature": "crawl_agents.paper.curvature",  # the sheet on a cylinder and a sphere
 }
 
 
@@ -282,7 +285,13 @@ def run_command(args) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Run a command; a ``UserError`` is one line on stderr and exit status 2 (with
-    ``--debug`` the traceback instead), Ctrl-C exit status 130 without a traceback."""
+    ``--debug`` the traceback instead), Ctrl-C exit status 130 without a traceback.
+
+    A ``crawl`` process and those it starts run OpenMP (torch's, numba's) with threads that
+    sleep between parallel regions unless the user chose a policy, so that runs sharing a
+    machine do not spin against each other (``benchmarks/concurrent_runs.py``): set here,
+    before any command imports torch, never by importing the libraries."""
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     args = build_parser().parse_args(argv)
     try:
         run_command(args)

@@ -19,7 +19,7 @@ Prints five tables:
 5. the distribution of step times (median, 99th percentile, max) of a native vector env of
    16 worms at the defaults and at two extreme settings (``max_moment=100``; ``mu_t=1,
    mu_n=1e-6``), with the fraction of worm steps that failed within the solver's caps;
-6. the cost of an exact gradient (``physics.worm_adjoint``) of a 1000-step displacement
+6. the cost of an exact gradient (``crawl_env.physics.worm.adjoint``) of a 1000-step displacement
    against the forward pass alone.
 
 Swimmer needs ``pip install "gymnasium[mujoco]"`` (``make bench`` installs it). Each row

@@ -33,20 +33,12 @@ from __future__ import annotations
 
 import functools
 import importlib
-import os
 from typing import NamedTuple
 
-# Idle OpenMP threads sleep instead of spinning. numba's parallel worm kernel runs on
-# OpenMP; with the default (active) wait policy, a second process on the same cores makes
-# its threads spin against each other's (measured here: a batch of 16 worms stepped 6x
-# slower beside another busy process, and no slower than alone with PASSIVE). It must be set
-# before OpenMP starts, so it is set on import unless the user chose a policy.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+import gymnasium as gym
 
-import gymnasium as gym  # noqa: E402
-
-from crawl_env.bodies.keywords import check_keyword_names  # noqa: E402
-from crawl_env.tasks.base import body_keywords  # noqa: E402
+from crawl_env.bodies.keywords import check_keyword_names
+from crawl_env.tasks.base import body_keywords
 
 __version__ = "0.3.0"
 

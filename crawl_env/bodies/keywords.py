@@ -12,7 +12,7 @@ function that resolves them into the body's parameters and actuation, e.g.
 * ``check_ranges``: each value against its range in the body's or the task's table (one
   table per body, beside it: ``bodies.worm_config.WORM_RANGES``,
   ``bodies.sheet_config.SHEET_RANGES``; their physical entries are the physics parameters'
-  own, ``physics.worm.step.PARAM_RANGES`` and ``physics.sheet.linear.PARAM_RANGES``), a
+  own, ``physics.worm.step.PARAM_RANGES`` and ``physics.sheet.params.PARAM_RANGES``), a
   ``ValueError`` naming the keyword, the range and the value. The body's ``configure`` then
   checks the ranges that depend on other keywords (the reset noise against the segment or
   cell size, ``n_bands <= nx``, the Nyquist limits of the wave, the sheet's step against its

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from crawl_env.bodies.base import ActionBlock, TimeUnit, refined
 from crawl_env.physics.checks import Flag, Int, Real, check_ranges, check_real
-from crawl_env.physics.sheet.linear import PARAM_RANGES, SheetParams
+from crawl_env.physics.sheet.params import PARAM_RANGES, SheetParams
 
 DEFAULT_RESET_NOISE = 1e-3  # body lengths, or a tenth of a cell if that is smaller
 # A step longer than this many viscous times mu L^2 / E would leave the friction term, which

@@ -69,11 +69,17 @@ def _forward(centroid, previous, heading, actions, dt, length, max_speed, weight
         terms[w, 3] = x_velocity
 
 
+def _column(k: int, doc: str) -> property:
+    """Column ``k`` of a task's ``terms: (N, n_terms)``, read as an attribute."""
+    return property(lambda task: task.terms[:, k], doc=doc)
+
+
 class Forward:
     """Crawl along +x (see the module docstring); ``body`` is any ``crawl_env.bodies`` body.
 
     Buffers: ``reward``, ``reward_forward``, ``reward_ctrl``, ``x_velocity``, ``terminated``
-    ``(N,)`` (the first four are the columns of ``terms: (N, 4)``).
+    ``(N,)`` (the first four are the columns of ``terms: (N, 4)``, taken at each read: a
+    view kept as an attribute would be cut from ``terms`` by a copy of the task).
     """
 
     NAME = "forward"
@@ -91,9 +97,13 @@ class Forward:
         self.obs_bounds = (-bound, bound)
         num = body.num
         self.terms = np.zeros((num, 4))
-        self.reward, self.reward_forward, self.reward_ctrl, self.x_velocity = self.terms.T
         self.terminated = np.zeros(num, dtype=bool)
         self._no_heading = np.zeros((0, 2))
+
+    reward = _column(0, "the step's reward ``(N,)``")
+    reward_forward = _column(1, "the step's displacement along +x in body lengths ``(N,)``")
+    reward_ctrl = _column(2, "the step's control cost ``(N,)``")
+    x_velocity = _column(3, "the centroid's velocity along x, body lengths per time ``(N,)``")
 
     def reset(self, index: int, rng: np.random.Generator) -> None:
         """No state of its own."""

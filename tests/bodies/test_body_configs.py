@@ -16,8 +16,8 @@ from crawl_env.bodies.base import REFINED_SUBSTEPS, REFINED_TOLERANCE_DIVISOR
 from crawl_env.bodies.sheet_config import SHEET_RANGES, sheet_config
 from crawl_env.bodies.worm import WormBody
 from crawl_env.bodies.worm_config import FRICTION_FLOOR, WORM_RANGES, worm_config
-from crawl_env.physics.sheet.linear import PARAM_RANGES as SHEET_PARAM_RANGES
 from crawl_env.physics.sheet.linear import SheetParams
+from crawl_env.physics.sheet.params import PARAM_RANGES as SHEET_PARAM_RANGES
 from crawl_env.physics.worm.step import PARAM_RANGES as WORM_PARAM_RANGES
 from crawl_env.physics.worm.step import WormParams
 
