@@ -56,7 +56,10 @@ def add_train_parser(subparsers) -> None:
         "train", help="train PPO from a YAML experiment config", parents=[common_options()]
     )
     parser.add_argument(
-        "config", nargs="?", help="YAML experiment file (see configs/); not needed with --resume"
+        "config",
+        nargs="?",
+        help="YAML experiment file, or the name of a shipped one (worm_ppo: configs/"
+        "worm_ppo.yaml, in the package); not with --resume",
     )
     parser.add_argument(
         "--timesteps",
@@ -258,10 +261,25 @@ def run_paper(args) -> None:
     importlib.import_module(PAPER_EXAMPLES[args.example]).main(args.rest)
 
 
+class VersionAction(argparse.Action):
+    """``crawl --version``: ``crawl-env <version>`` (``crawl_env.__version__``, imported only
+    when asked, so that ``crawl --help`` stays instant)."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, help="print crawl-env's version")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from crawl_env import __version__
+
+        print(f"crawl-env {__version__}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="crawl", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
+    parser.add_argument("--version", action=VersionAction)
     subparsers = parser.add_subparsers(dest="command_name", required=True, metavar="COMMAND")
     add_train_parser(subparsers)
     add_eval_parser(subparsers)

@@ -8,6 +8,7 @@ by the dataclass field type.
 from __future__ import annotations
 
 import dataclasses
+import importlib.resources
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +21,7 @@ import crawl_env  # noqa: F401  (registers the ids)
 EVAL_SEED_OFFSET = 10_000  # evaluation episodes are seeded from seed + this
 # the documented default env of a config (``env_id``) and of ``crawl optimize --env-id``
 DEFAULT_ENV_ID = "crawl_env/Worm-v0"
+SHIPPED_CONFIGS = "crawl_agents.configs"  # the repository's configs/, shipped in the wheel
 
 
 @dataclass
@@ -217,10 +219,35 @@ def config_from_dict(data: dict) -> ExperimentConfig:
 
 
 def load_config(path: str | Path) -> ExperimentConfig:
-    """Read a YAML experiment file; missing keys take the dataclass defaults."""
-    with open(path) as stream:
+    """Read a YAML experiment file (a path, or a shipped config's resource from
+    ``find_config``); missing keys take the dataclass defaults."""
+    with open(path) if isinstance(path, str | Path) else path.open() as stream:
         data = yaml.safe_load(stream) or {}
     return config_from_dict(data)
+
+
+def shipped_configs() -> dict[str, importlib.resources.abc.Traversable]:
+    """The experiment configs shipped in the package (``crawl_agents.configs``) by name:
+    ``{"worm_ppo": <its worm_ppo.yaml>, ...}`` (not RL Zoo's ``rlzoo_ppo.yml``)."""
+    root = importlib.resources.files(SHIPPED_CONFIGS)
+    return {entry.name.removesuffix(".yaml"): entry for entry in sorted(root.iterdir(), key=str)
+            if entry.name.endswith(".yaml")}  # fmt: skip
+
+
+def find_config(name: str):
+    """The experiment file ``name``: a path if there is a file there, else the shipped config
+    of that name (``worm_ppo`` or ``worm_ppo.yaml``), so that ``crawl train worm_ppo`` works
+    from any directory and from a wheel. A missing path (``FileNotFoundError``) or an
+    unknown name (``ValueError`` listing the shipped ones) otherwise."""
+    if Path(name).is_file():
+        return Path(name)
+    shipped = shipped_configs()
+    if "/" not in name and name.removesuffix(".yaml") in shipped:
+        return shipped[name.removesuffix(".yaml")]
+    if "/" in name:
+        raise FileNotFoundError(2, "no such file", name)
+    raise ValueError(f"no such file, and no shipped config of that name; shipped: "
+                     f"{', '.join(shipped)}")  # fmt: skip
 
 
 def save_config(cfg: ExperimentConfig, path: str | Path) -> None:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from crawl_agents.config import load_config
+from crawl_agents.config import find_config, load_config
 from crawl_agents.evaluate import evaluate_policy
 from crawl_agents.optimize import episode_optimum, periodic_optimum, speed_of, tile, worm_setup
 from crawl_agents.plots import Kymograph, draw_kymographs, plot_history
@@ -31,7 +31,7 @@ def env_of(args) -> tuple[str, dict]:
         cfg = load_config(Path(args.run) / "config.yaml")
         return cfg.env_id, cfg.env_kwargs
     if args.config:
-        cfg = load_config(Path(args.config))
+        cfg = load_config(find_config(args.config))
         return cfg.env_id, cfg.env_kwargs
     return args.env_id, args.env_kwargs
 

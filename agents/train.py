@@ -48,6 +48,7 @@ from crawl_agents import baseline, runfiles
 from crawl_agents.config import (
     ExperimentConfig,
     check_env_kwargs,
+    find_config,
     load_config,
     make_env,
     save_config,
@@ -369,7 +370,7 @@ def main(args) -> dict:
             cfg = load_config(run_dir / "config.yaml")
     elif args.config:
         with user_errors(args.config):
-            cfg = load_config(args.config)
+            cfg = load_config(find_config(args.config))
     else:
         raise UserError("give a CONFIG file or --resume RUN_DIR")
     overrides = {"total_timesteps": args.timesteps, "seed": args.seed, "threads": args.threads}

@@ -39,7 +39,8 @@ def test_every_package_and_data_folder_is_listed_for_the_wheel():
         "crawl_agents.configs": "configs",
     }
     for name, directory in data.items():  # every data file matches a package-data pattern
-        suffixes = {p.suffix for p in directory.iterdir() if p.is_file()}
+        files = (p for p in directory.iterdir() if p.is_file() and p.name != "__init__.py")
+        suffixes = {p.suffix for p in files}
         assert suffixes <= {pattern.lstrip("*") for pattern in setuptools["package-data"][name]}
 
 

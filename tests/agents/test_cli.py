@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
+import crawl_env
 from crawl_agents.cli import main
+from crawl_agents.config import find_config, load_config
 from crawl_agents.errors import UserError
 
 WORM_KEYWORDS = (
@@ -58,9 +61,36 @@ def write(tmp_path, monkeypatch):
 
 
 def test_a_missing_config_file(write, capsys):
-    assert one_line_error(["train", "missing.yaml"], capsys) == (
-        "crawl train: missing.yaml: no such file: missing.yaml"
+    assert one_line_error(["train", "nowhere/missing.yaml"], capsys) == (
+        "crawl train: nowhere/missing.yaml: no such file: nowhere/missing.yaml"
     )
+
+
+def test_an_unknown_config_name_lists_the_shipped_ones(write, capsys):
+    assert one_line_error(["train", "worm_ppx"], capsys) == (
+        "crawl train: worm_ppx: no such file, and no shipped config of that name; shipped: "
+        "sheet_finite_ppo, sheet_ppo, worm_goal_ppo, worm_lift_isotropic_ppo, worm_lift_ppo, "
+        "worm_ppo, worm_turn_isotropic_ppo, worm_turn_ppo, worm_wave_ppo"
+    )
+
+
+@pytest.mark.parametrize("name", ["worm_ppo", "worm_ppo.yaml"])
+def test_a_shipped_config_is_found_by_name_from_any_directory(name, write):
+    shipped = Path(__file__).parents[2] / "configs" / "worm_ppo.yaml"
+    assert find_config(name).read_text() == shipped.read_text()
+    assert load_config(find_config(name)) == load_config(shipped)
+
+
+def test_a_file_of_the_name_of_a_shipped_config_is_taken_first(write):
+    write("worm_ppo.yaml", "env_id: crawl_env/WormWave-v1\n")
+    assert load_config(find_config("worm_ppo.yaml")).env_id == "crawl_env/WormWave-v1"
+
+
+def test_version_prints_the_package_version(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out == f"crawl-env {crawl_env.__version__}\n"
 
 
 @pytest.mark.parametrize(
