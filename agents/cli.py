@@ -30,7 +30,7 @@ import json
 import os
 import sys
 
-from crawl_agents.errors import UserError, json_mapping, require_extra
+from crawl_agents.errors import CommandParser, UserError, json_mapping, number, require_extra
 
 PAPER_EXAMPLES = {
     "example1": "crawl_agents.paper.example1",  # the contractile sheet (Example 1)
@@ -63,10 +63,10 @@ def add_train_parser(subparsers) -> None:
     )
     parser.add_argument(
         "--timesteps",
-        type=int,
+        type=number(int, minimum=1),
         help="override total_timesteps (with --resume: the new total to reach)",
     )
-    parser.add_argument("--seed", type=int, help="override the config's seed")
+    parser.add_argument("--seed", type=number(int, minimum=0), help="override the config's seed")
     parser.add_argument(
         "--out", default="runs", help="parent directory of the new run dir (default: runs)"
     )
@@ -77,7 +77,7 @@ def add_train_parser(subparsers) -> None:
     )
     parser.add_argument(
         "--threads",
-        type=int,
+        type=number(int, minimum=0),
         help="numba and torch threads (and OMP/MKL_NUM_THREADS of subprocesses); "
         "default: the config's threads (1 unless it says), 0 = all cores",
     )
@@ -86,7 +86,7 @@ def add_train_parser(subparsers) -> None:
     )
     parser.add_argument(
         "--progress-every",
-        type=float,
+        type=number(float, above=0.0),
         default=30.0,
         metavar="SECONDS",
         help="when stdout is not a terminal, print a progress line this often (default: 30)",
@@ -102,7 +102,10 @@ def add_eval_parser(subparsers) -> None:
     )
     parser.add_argument("run", metavar="RUN_DIR|MODEL", help="a run dir or its model.zip")
     parser.add_argument(
-        "--episodes", type=int, default=3, help="deterministic episodes (default: 3)"
+        "--episodes",
+        type=number(int, minimum=1),
+        default=3,
+        help="deterministic episodes (default: 3)",
     )
     parser.add_argument("--video", action="store_true", help="also write eval.gif")
     parser.add_argument(
@@ -170,14 +173,26 @@ def add_optimize_parser(subparsers) -> None:
         sub.add_argument("--env-kwargs", type=json_mapping, default={}, help="env kwargs, JSON")
         sub.add_argument(
             "--periods",
-            type=int,
+            type=number(int, minimum=1),
             nargs="+",
             default=list(PERIODS),
             help=f"periods to search, control steps (default: {list(PERIODS)})",
         )
-        sub.add_argument("--random-starts", type=int, default=1, help="per period (default: 1)")
-        sub.add_argument("--maxiter", type=int, default=200, help="L-BFGS-B iterations per run")
-        sub.add_argument("--seed", type=int, default=0, help="random starts' seed")
+        sub.add_argument(
+            "--random-starts",
+            type=number(int, minimum=0),
+            default=1,
+            help="random starts per period, beside the sine's (default: 1)",
+        )
+        sub.add_argument(
+            "--maxiter",
+            type=number(int, minimum=1),
+            default=200,
+            help="L-BFGS-B iterations per run (default: 200)",
+        )
+        sub.add_argument(
+            "--seed", type=number(int, minimum=0), default=0, help="random starts' seed"
+        )
         sub.add_argument("--out", default="runs/optimize", help="default: runs/optimize")
         sub.set_defaults(command=run_optimize)
 
@@ -214,12 +229,18 @@ def add_sweep_parser(subparsers) -> None:
         help="Ray cluster to join, e.g. 'auto' or HOST:6379 (default: start a local Ray)",
     )
     parser.add_argument(
-        "--num-cpus", type=int, help="CPUs of the local Ray (default: all); not with --address"
+        "--num-cpus",
+        type=number(int, minimum=1),
+        help="CPUs of the local Ray (default: all); not with --address",
     )
     parser.add_argument(
-        "--num-samples", type=int, help="override num_samples (repeats of the grid)"
+        "--num-samples",
+        type=number(int, minimum=1),
+        help="override num_samples (repeats of the grid)",
     )
-    parser.add_argument("--cpus-per-trial", type=int, help="override cpus_per_trial")
+    parser.add_argument(
+        "--cpus-per-trial", type=number(int, minimum=1), help="override cpus_per_trial"
+    )
     parser.add_argument(
         "--out",
         help="sweep directory; an existing one is resumed (default: runs/sweeps/<name>)",
@@ -276,7 +297,7 @@ class VersionAction(argparse.Action):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = CommandParser(
         prog="crawl", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action=VersionAction)
@@ -287,7 +308,29 @@ def build_parser() -> argparse.ArgumentParser:
     add_optimize_parser(subparsers)
     add_paper_parser(subparsers)
     add_sweep_parser(subparsers)
+    for leaf in leaf_parsers(parser):
+        leaf.set_defaults(command_parser=leaf)
     return parser
+
+
+def parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
+    """The parsed command line; an unknown flag is one line naming the subcommand it was
+    given to (argparse would name ``crawl``)."""
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:
+        leaf = getattr(args, "command_parser", parser)
+        leaf.error(f"unrecognized arguments: {' '.join(unknown)}")
+    return args
+
+
+def leaf_parsers(parser: argparse.ArgumentParser):
+    """Every parser below ``parser`` that runs a command (no subcommands of its own)."""
+    for action in parser._subparsers._group_actions if parser._subparsers else ():
+        for sub in action.choices.values():
+            if sub._subparsers is None:
+                yield sub
+            else:
+                yield from leaf_parsers(sub)
 
 
 def run_command(args) -> None:
@@ -310,13 +353,13 @@ def main(argv: list[str] | None = None) -> None:
     machine do not spin against each other (``benchmarks/concurrent_runs.py``): set here,
     before any command imports torch, never by importing the libraries."""
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    args = build_parser().parse_args(argv)
+    args = parse(build_parser(), argv)
     try:
         run_command(args)
     except UserError as error:
         if args.debug:
             raise
-        print(f"crawl {args.command_name}: {error}", file=sys.stderr)
+        print(f"{args.command_parser.prog}: {error}", file=sys.stderr)
         raise SystemExit(2) from None
     except KeyboardInterrupt:
         if args.debug:

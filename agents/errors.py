@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import math
 from contextlib import contextmanager
 
 EXTRAS = {  # module -> the extra that installs it
@@ -86,3 +87,40 @@ def json_mapping(text: str) -> dict:
     if not isinstance(value, dict):
         raise argparse.ArgumentTypeError(f"not a JSON object: {text!r}")
     return value
+
+
+class CommandParser(argparse.ArgumentParser):
+    """An argparse parser whose mistakes are one line naming its own command, e.g. ``crawl
+    baseline worm-wave: argument --seconds: must be > 0, got 0.0 (crawl baseline worm-wave
+    --help)``, and exit status 2. Its subcommands' parsers are of this class too."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def number(kind: type = float, minimum: float | None = None, above: float | None = None,
+           below: float | None = None):  # fmt: skip
+    """An argparse ``type``: a finite ``kind`` (``int`` or ``float``) that is at least
+    ``minimum`` or more than ``above``, and less than ``below``, else argparse's one-line
+    error naming the flag and the range. ``bounds`` keeps the range (every numeric flag of
+    ``crawl`` has one)."""
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            noun = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"must be {noun}, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+        if minimum is not None and value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        if above is not None and value <= above:
+            raise argparse.ArgumentTypeError(f"must be > {above}, got {value}")
+        if below is not None and value >= below:
+            raise argparse.ArgumentTypeError(f"must be < {below}, got {value}")
+        return value
+
+    parse.__name__ = kind.__name__  # argparse's word for the type
+    parse.bounds = (minimum, above, below)
+    return parse

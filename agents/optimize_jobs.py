@@ -14,11 +14,14 @@ from pathlib import Path
 
 import numpy as np
 
+import crawl_env
 from crawl_agents.config import find_config, load_config
+from crawl_agents.errors import UserError, user_errors
 from crawl_agents.evaluate import evaluate_policy
 from crawl_agents.optimize import episode_optimum, periodic_optimum, speed_of, tile, worm_setup
+from crawl_agents.optimum_cache import applies
 from crawl_agents.plots import Kymograph, draw_kymographs, plot_history
-from crawl_agents.runfiles import load_run, wrote
+from crawl_agents.runfiles import check_writable, load_run, wrote
 from crawl_env import entry_of
 
 GAIT_WINDOW = 40  # the gait figure shows the last 40 control steps (2 s at dt = 0.05)
@@ -28,12 +31,32 @@ def env_of(args) -> tuple[str, dict]:
     """``(env_id, env_kwargs)`` from ``--run`` (its config), ``--config`` or ``--env-id`` /
     ``--env-kwargs``."""
     if args.run:
-        cfg = load_config(Path(args.run) / "config.yaml")
+        if not (Path(args.run) / "config.yaml").is_file():
+            raise UserError(f"--run {args.run}: not a run dir (it has no config.yaml)")
+        with user_errors(str(Path(args.run) / "config.yaml")):
+            cfg = load_config(Path(args.run) / "config.yaml")
         return cfg.env_id, cfg.env_kwargs
     if args.config:
-        cfg = load_config(find_config(args.config))
+        with user_errors(args.config):
+            cfg = load_config(find_config(args.config))
         return cfg.env_id, cfg.env_kwargs
     return args.env_id, args.env_kwargs
+
+
+def checked_setup(args) -> tuple[str, dict, object, int]:
+    """``(env_id, env_kwargs, worm config, episode steps)`` of the command, once every
+    argument is checked (before anything is computed): the env a worm crawling forward
+    (the optimiser's body and objective), its keywords valid, ``--out`` writable."""
+    env_id, env_kwargs = env_of(args)
+    with user_errors("--env-id"):
+        entry_of(env_id)
+    if not applies(env_id):
+        ids = ", ".join(i for i in crawl_env.ENV_IDS if applies(i))
+        raise UserError(f"{env_id}: crawl optimize optimises a worm crawling forward ({ids})")
+    with user_errors(f"env_kwargs of {env_id}"):
+        config, steps = worm_setup(env_id, env_kwargs)
+    check_writable(Path(args.out), "--out")
+    return env_id, env_kwargs, config, steps
 
 
 def policy_actions(run_dir: str | None, trust_pickles: bool = False) -> np.ndarray | None:
@@ -85,8 +108,7 @@ def write_result(out: Path, name: str, result: dict, config, controls: np.ndarra
 
 def main_periodic(args) -> dict:
     """``crawl optimize worm-periodic``."""
-    env_id, env_kwargs = env_of(args)
-    config, steps = worm_setup(env_id, env_kwargs)
+    env_id, env_kwargs, config, steps = checked_setup(args)
     print(f"{env_id} {env_kwargs or ''}: periodic gaits of {list(args.periods)} steps")
     policy = policy_actions(args.run, args.trust_pickles)
     result = periodic_optimum(env_id, env_kwargs, policy, args.periods, args.random_starts,
@@ -108,8 +130,7 @@ def main_periodic(args) -> dict:
 
 def main_episode(args) -> dict:
     """``crawl optimize worm-episode``."""
-    env_id, env_kwargs = env_of(args)
-    config, steps = worm_setup(env_id, env_kwargs)
+    env_id, env_kwargs, config, steps = checked_setup(args)
     actions = policy_actions(args.run, args.trust_pickles)
     if actions is not None:
         start, origin = config.moments_of(actions), "policy"

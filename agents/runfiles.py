@@ -27,6 +27,7 @@ import io
 import json
 import os
 import shutil
+import tempfile
 from pathlib import Path
 
 from crawl_agents.errors import UserError, one_line, user_errors
@@ -66,6 +67,17 @@ def write_text(path: Path, text: str) -> None:
 
 def write_json(path: Path, data) -> None:
     write_text(path, json.dumps(data, indent=2) + "\n")
+
+
+def check_writable(directory: Path, flag: str) -> None:
+    """Make ``directory`` and write a file there, or one line naming ``flag``: so that a
+    command fails before its work, not after it."""
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as error:
+        raise UserError(f"{flag} {directory}: cannot write there ({one_line(error)})") from None
 
 
 def wrote(paths) -> None:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-from crawl_agents.errors import json_mapping, user_errors
+from crawl_agents.errors import UserError, json_mapping, number, user_errors
 from crawl_agents.runfiles import wrote
 from crawl_agents.tasks import measure_of
 from crawl_env import entry_of, id_for
@@ -87,6 +87,14 @@ class GaitFamily:
         with user_errors("--env-kwargs"):
             gym.make(self.home_id(), **env_kwargs).close()
 
+    def check_seconds(self, seconds: float, env_kwargs: dict) -> None:
+        """Refuse a rollout shorter than one control step (it would have no speed)."""
+        config = entry_of(self.home_id()).configure(env_kwargs)
+        unit = entry_of(self.home_id()).body_class.TIME_UNIT.name
+        if seconds < config.params.dt:
+            raise UserError(f"--seconds must be at least one control step ({config.params.dt:g} "
+                            f"{unit}), got {seconds:g}")  # fmt: skip
+
 
 class GridFamily(GaitFamily):
     """A family searched over a fixed grid (``grid``): its command writes every gait of the
@@ -115,7 +123,7 @@ class GridFamily(GaitFamily):
         seconds, kwargs = self.seconds, self.command_kwargs
         parser.add_argument(
             "--seconds",
-            type=float,
+            type=number(float, above=0.0),
             default=seconds,
             help=f"rollout duration (default: {seconds:g})",
         )
@@ -131,6 +139,7 @@ class GridFamily(GaitFamily):
 
     def run(self, args) -> list[Path]:
         self.check_env_kwargs(args.env_kwargs)
+        self.check_seconds(args.seconds, args.env_kwargs)
         rows = self.grid(self.home_id(), args.env_kwargs, args.seconds)
         written = self.files(Path(args.out))
         best = write_grid(self.kind, rows, written, args.seconds, args.env_kwargs, self.rate_key)

@@ -18,7 +18,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from crawl_agents.errors import UserError, json_mapping
+from crawl_agents.errors import json_mapping, number
 from crawl_agents.families.base import GaitFamily
 from crawl_agents.families.worm_turn import forward_wave
 from crawl_agents.gaits import (
@@ -146,10 +146,12 @@ class WormGoal(GaitFamily):
         )
 
     def add_arguments(self, parser) -> None:
-        parser.add_argument("--episodes", type=int, default=100, help="episodes (default: 100)")
+        parser.add_argument(
+            "--episodes", type=number(int, minimum=1), default=100, help="episodes (default: 100)"
+        )
         parser.add_argument(
             "--seed",
-            type=int,
+            type=number(int, minimum=0),
             default=10_000,
             help="the first episode's seed (default: 10000, crawl eval's for a run of seed 0)",
         )
@@ -165,8 +167,6 @@ class WormGoal(GaitFamily):
         ``worm_goal_episodes.csv``; the gait and its success rate, median time and mean
         speed in ``worm_goal_best.json``."""
         self.check_env_kwargs(args.env_kwargs)
-        if args.episodes < 1:
-            raise UserError(f"--episodes must be >= 1, got {args.episodes}")
         env_id, kwargs, out = self.home_id(), args.env_kwargs, Path(args.out)
         gait = self.search(env_id, kwargs)
         steps, dt = entry_of(env_id).max_episode_steps, entry_of(env_id).configure(kwargs).params.dt

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from crawl_agents.errors import json_mapping
+from crawl_agents.errors import json_mapping, number
 from crawl_agents.families.base import GaitFamily
 from crawl_agents.gaits import rollout_wave, worm_forward_id
 from crawl_agents.plots import write_heatmap
@@ -120,18 +120,21 @@ class WormWave(GaitFamily):
     def add_arguments(self, parser) -> None:
         parser.add_argument(
             "--omegas",
-            type=float,
+            type=number(float),
             nargs="+",
             help="angular frequencies, rad/s (default: 20 values up to the Nyquist limit pi/dt)",
         )
         parser.add_argument(
             "--ks",
-            type=float,
+            type=number(float),
             nargs="+",
             help="wave numbers, rad/L (default: 49 values over [-pi n/L, pi n/L])",
         )
         parser.add_argument(
-            "--seconds", type=float, default=6.0, help="rollout duration, s (default: 6)"
+            "--seconds",
+            type=number(float, above=0.0),
+            default=6.0,
+            help="rollout duration, s (default: 6)",
         )
         parser.add_argument(
             "--env-kwargs",
@@ -147,6 +150,7 @@ class WormWave(GaitFamily):
         """The grid as CSV and a PNG heatmap, its best gait (and ``refined``, the best of a
         finer 5 x 5 grid one cell wide around it, ``on_edge``) as JSON."""
         self.check_env_kwargs(args.env_kwargs)
+        self.check_seconds(args.seconds, args.env_kwargs)
         default_omegas, default_ks = default_grid(args.env_kwargs)
         omegas, ks = args.omegas or default_omegas, args.ks or default_ks
         out, seconds, kwargs = Path(args.out), args.seconds, args.env_kwargs

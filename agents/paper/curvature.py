@@ -33,7 +33,6 @@ the sphere, the arc its centre of mass turns through about the centre).
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -41,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from crawl_agents.errors import CommandParser
 from crawl_agents.paper.cycles import fit_power, observed_orders
 from crawl_agents.paper.theory import select, write_csv
 from crawl_env.physics.sheet.finite import FAILED, build_sheet
@@ -568,9 +568,7 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
-    parser = argparse.ArgumentParser(
-        prog="crawl paper curvature", description=__doc__.splitlines()[0]
-    )
+    parser = CommandParser(prog="crawl paper curvature", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="directory for curvature.csv, tables.md")
     parser.add_argument("--figure", help="the PNG (default: OUT/curvature.png)")
     parser.add_argument("--quick", action="store_true", help="coarse smoke run (seconds)")

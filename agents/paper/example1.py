@@ -23,13 +23,13 @@ and relax); ``--inchworm`` prints its speed in ``crawl_env/Sheet-v0``.
 
 from __future__ import annotations
 
-import argparse
 import csv
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from crawl_agents.errors import CommandParser, number
 from crawl_agents.gaits import rollout_inchworm
 from crawl_agents.runfiles import wrote
 from crawl_env.physics.sheet.finite import build_sheet
@@ -133,7 +133,7 @@ def _write(out_dir: Path, rows: list[dict]) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = CommandParser(prog="crawl paper example1", description=__doc__.splitlines()[0])
     parser.add_argument("--out", help="directory for example1.csv/.png (unless --inchworm)")
     parser.add_argument(
         "--inchworm",
@@ -141,9 +141,13 @@ def main(argv: list[str] | None = None) -> None:
         help="instead, print the speed of the open-loop inchworm in Sheet-v0",
     )
     defaults = Example1Settings()
-    parser.add_argument("--n-bands", type=int, default=defaults.n_bands)
-    parser.add_argument("--cells-per-band", type=int, default=defaults.cells_per_band)
-    parser.add_argument("--contraction", type=float, default=defaults.contraction)
+    parser.add_argument("--n-bands", type=number(int, minimum=1), default=defaults.n_bands)
+    parser.add_argument(
+        "--cells-per-band", type=number(int, minimum=1), default=defaults.cells_per_band
+    )
+    parser.add_argument(
+        "--contraction", type=number(float, minimum=0.0, below=1.0), default=defaults.contraction
+    )
     args = parser.parse_args(argv)
     if args.inchworm:
         result = rollout_inchworm()

@@ -9,11 +9,11 @@ Sweeps ``omega`` at ``k = 2 pi`` and ``k`` at ``omega = 2 pi`` of the travelling
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 from pathlib import Path
 
+from crawl_agents.errors import CommandParser, number
 from crawl_agents.gaits import rollout_wave
 from crawl_agents.runfiles import wrote
 
@@ -64,9 +64,11 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = CommandParser(prog="crawl paper example2", description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("out/example2"), help="output folder")
-    parser.add_argument("--seconds", type=float, default=6.0, help="duration of each gait")
+    parser.add_argument(
+        "--seconds", type=number(float, above=0.0), default=6.0, help="duration of each gait"
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     rows = sweep(args.seconds)

@@ -14,7 +14,6 @@ against ``max_moment / bend_stiffness``. Writes ``optimum_vs_K.csv``,
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 from pathlib import Path
@@ -22,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from crawl_agents import optimize
+from crawl_agents.errors import CommandParser
 from crawl_agents.families.worm_wave import best_gait, speed_over
 from crawl_agents.gaits import worm_forward_id
 from crawl_agents.runfiles import wrote
@@ -107,7 +107,7 @@ def plot(by_k: list[dict], by_moment: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = CommandParser(prog="crawl paper optimum", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="out/optimum", help="output directory")
     args = parser.parse_args(argv)
     out = Path(args.out)

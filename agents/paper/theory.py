@@ -38,13 +38,13 @@ the contraction held over each control step) and in space (``nx = ny``).
 
 from __future__ import annotations
 
-import argparse
 import csv
 import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from crawl_agents.errors import CommandParser
 from crawl_agents.paper.cycles import (
     Cycle,
     amplitude_sweep,
@@ -260,7 +260,7 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="crawl paper theory", description=__doc__.splitlines()[0])
+    parser = CommandParser(prog="crawl paper theory", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="directory for theory.csv and theory.png")
     parser.add_argument("--quick", action="store_true", help="coarse smoke run (seconds)")
     args = parser.parse_args(argv)

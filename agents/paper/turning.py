@@ -1,6 +1,7 @@
 """Turning without moving the centroid: the worm's falling-cat effect, as tables.
 
     crawl paper turning            # the tables below (~2 s)
+    crawl paper turning --out DIR  # and DIR/turning.md
 
 Under isotropic friction the worm's internal forces have zero net force and torque, so
 ``sum_i v_i = 0`` and ``sum_i x_i x v_i = 0``: the centroid cannot move, but a cycle of
@@ -14,13 +15,15 @@ rear-to-front axis); the drift is the farthest the centroid got from its start.
 
 from __future__ import annotations
 
-import argparse
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
+from crawl_agents.errors import CommandParser, number
 from crawl_agents.gaits import rollout_turn_cycle, turn_cycle_action
 from crawl_agents.paper.cycles import fit_power
+from crawl_agents.runfiles import write_text, wrote
 
 AMPLITUDES = (0.05, 0.1, 0.2, 0.4, 0.8, 1.0)  # of max_moment
 
@@ -60,14 +63,23 @@ def table(steps: int, cycles: int, env_kwargs: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(
-        prog="crawl paper turning", description=__doc__.splitlines()[0]
+    parser = CommandParser(prog="crawl paper turning", description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--steps", type=number(int, minimum=1), default=10, help="steps per phase (default: 10)"
     )
-    parser.add_argument("--steps", type=int, default=10, help="steps per phase (default: 10)")
-    parser.add_argument("--cycles", type=int, default=3, help="cycles run (default: 3)")
+    parser.add_argument(
+        "--cycles", type=number(int, minimum=1), default=3, help="cycles run (default: 3)"
+    )
     parser.add_argument("--friction", default="isotropic", help="preset (default: isotropic)")
+    parser.add_argument("--out", help="also write the table to OUT/turning.md")
     args = parser.parse_args(argv)
-    print(table(args.steps, args.cycles, {"friction": args.friction}))
+    text = table(args.steps, args.cycles, {"friction": args.friction})
+    print(text)
+    if args.out:
+        path = Path(args.out) / "turning.md"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_text(path, text + "\n")
+        wrote([path])
 
 
 if __name__ == "__main__":

@@ -162,8 +162,8 @@ def test_eval_of_a_missing_run(capsys):
 def test_baseline_with_a_mistyped_env_keyword(capsys):
     argv = ["baseline", "worm-wave", "--env-kwargs", '{"frictio": "agar"}']
     assert one_line_error(argv, capsys) == (
-        "crawl baseline: --env-kwargs: WormEnv got an unexpected keyword argument 'frictio' "
-        f"(did you mean 'friction'?); valid keywords: {WORM_KEYWORDS}"
+        "crawl baseline worm-wave: --env-kwargs: WormEnv got an unexpected keyword argument "
+        f"'frictio' (did you mean 'friction'?); valid keywords: {WORM_KEYWORDS}"
     )
 
 
@@ -184,8 +184,9 @@ def test_a_missing_sweep_file(capsys):
 )
 def test_a_missing_extra_names_the_pip_command(argv, module, extra, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, module, None)  # as if it were not installed
+    command = " ".join(argv[:2] if argv[0] == "baseline" else argv[:1])
     assert one_line_error(argv, capsys) == (
-        f"crawl {argv[0]}: this needs the '{extra}' extra, which is not installed (no "
+        f"crawl {command}: this needs the '{extra}' extra, which is not installed (no "
         f'{module}): pip install "crawl-env[{extra}]"'
     )
 

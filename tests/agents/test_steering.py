@@ -130,7 +130,7 @@ def test_crawl_paper_turning_prints_the_cube_law_and_the_exact_reversal(capsys):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["worm-goal", "--episodes", "0"], "--episodes must be >= 1, got 0"),
+        (["worm-goal", "--episodes", "0"], "argument --episodes: must be >= 1, got 0"),
         (["worm-goal", "--env-kwargs", '{"goal_radius": 5}'],
          "--env-kwargs: goal_radius must be < goal_distance_min"),
         (["worm-turn", "--env-kwargs", '{"n_segmnts": 5}'],
@@ -140,4 +140,5 @@ def test_crawl_paper_turning_prints_the_cube_law_and_the_exact_reversal(capsys):
 def test_baseline_mistakes_are_one_line(argv, message, capsys):
     from tests.agents.test_cli import one_line_error
 
-    assert one_line_error(["baseline", *argv], capsys).startswith(f"crawl baseline: {message}")
+    prefix = f"crawl baseline {argv[0]}: {message}"
+    assert one_line_error(["baseline", *argv], capsys).startswith(prefix)
