@@ -301,6 +301,8 @@ def run_sweep(sweep: SweepConfig, out: Path) -> dict:
             ),
         )
     rows = result_rows(sweep, tuner.fit())
+    if not rows:  # Ray Tune took a Ctrl-C before it made a trial
+        raise KeyboardInterrupt
     write_table(rows, out / "results.csv")
     finished = [row for row in rows if row["status"] == "ok"]
     best = max(finished, key=lambda row: row[METRICS[sweep.kind][0]]) if finished else None
@@ -325,12 +327,15 @@ def main(args) -> dict:
         status: sum(row["status"] == status for row in summary["rows"]) for status in STATUSES
     }
     print(f"trials: {counts}")
-    if counts["unfinished"]:
-        print("the sweep was interrupted: run the same command again to resume it")
     best = summary["best"]
     if best is not None:
         metric = METRICS[sweep.kind][0]
         where = best["run_dir"] or {key: best[key] for key in [*sweep.axes, "seed"]}
         print(f"best: {metric} {best[metric]:.4f} L/s, K={best['K']:g}: {where}")
     wrote(summary["written"])
+    # Ray Tune takes Ctrl-C itself, saves the sweep and returns: a sweep that ends with a
+    # trial unfinished was interrupted, and ends as crawl's Ctrl-C (exit status 130)
+    if counts["unfinished"]:
+        print("the sweep was interrupted: run the same command again to resume it")
+        raise KeyboardInterrupt
     return summary

@@ -7,6 +7,10 @@ import csv
 import ipaddress
 import json
 import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -16,6 +20,7 @@ from crawl_agents.config import build_dataclass
 from crawl_agents.errors import UserError
 from crawl_agents.sweep import SweepConfig, load_sweep, run_sweep, trial_threads, tune_config
 from tests.agents.helpers import descendants
+from tests.agents.test_checkpoints import interactive_signals
 
 ray = pytest.importorskip("ray", reason="the sweep extra (ray[tune]) is not installed")
 
@@ -226,3 +231,28 @@ def test_the_ci_search_runs_optuna_trials_that_report_every_evaluation(local_ray
         reported = [int(float(p["timesteps"])) for p in progress]
         assert reported[0] == 256 and reported == sorted(reported)
         assert (reported[-1] == 1024) == (row["status"] == "ok")
+
+
+def test_ctrl_c_ends_a_sweep_with_status_130_and_says_how_to_resume(tmp_path):
+    """Ctrl-C while a trial runs: Ray Tune saves the sweep and returns; crawl sweep prints
+    its table and the resume hint, and exits 130 as crawl train does."""
+    long_trials = {**TINY_TRAIN, "fixed": {**TINY_TRAIN["fixed"], "total_timesteps": 10**6},
+                   "grid": {"env_kwargs.bend_stiffness": [1.0]}}  # fmt: skip
+    (tmp_path / "sweep.yaml").write_text(json.dumps(long_trials))
+    out = tmp_path / "out"
+    env = {**os.environ, "HOME": str(tmp_path), "PYTHONUNBUFFERED": "1", "MPLBACKEND": "Agg"}
+    argv = ["sweep", str(tmp_path / "sweep.yaml"), "--num-cpus", "1", "--out", str(out)]
+    process = subprocess.Popen([sys.executable, "-m", "crawl_agents.cli", *argv], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               preexec_fn=interactive_signals)  # fmt: skip
+    try:
+        while process.poll() is None and not list(out.glob("run_trial*/params.json")):
+            time.sleep(0.1)  # no clock decides: until the trial has started
+        process.send_signal(signal.SIGINT)
+        output, _ = process.communicate(timeout=600)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130, output
+    assert "the sweep was interrupted: run the same command again to resume it" in output
+    assert "Traceback" not in output
