@@ -23,12 +23,29 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]" $(TORCH) $(PINS)
 	touch $@
 
-.PHONY: demo test test-floor test-rllib bench clean dist dist-check docs docs-serve docs-check
+# What the demo needs and no more: the CPU torch wheel and the train extra (a 1.5 GB venv
+# against 2.7 GB with every extra make test installs; the same .venv, which make test
+# completes later).
+$(VENV)/.demo-installed: pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet $(TORCH)
+	$(PY) -m pip install --quiet -e ".[train]" $(TORCH)
+	touch $@
+
+.PHONY: demo demo-quick test test-floor test-rllib bench clean dist dist-check docs docs-serve docs-check
 # The main job: PPO on the default worm config (~3 min on 2 cores), then a deterministic
 # evaluation against the best open-loop wave, the solver-refinement check and a GIF.
-demo: $(VENV)/.installed
-	$(VENV)/bin/crawl train configs/worm_ppo.yaml --out runs/demo
+demo: $(VENV)/.demo-installed
+	$(VENV)/bin/crawl train worm_ppo --out runs/demo
 	$(VENV)/bin/crawl eval "$$(ls -td runs/demo/*/ | head -n 1)" --verify --video
+
+# A first look in about a minute: the same config for 20k steps (a policy that barely
+# moves yet), one evaluation episode with its GIF, no optimum (computed once per worm, ~1 min)
+demo-quick: $(VENV)/.demo-installed
+	$(VENV)/bin/crawl train worm_ppo --timesteps 20000 --out runs/demo-quick
+	$(VENV)/bin/crawl eval "$$(ls -td runs/demo-quick/*/ | head -n 1)" --episodes 1 --video \
+		--no-optimum
 
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .

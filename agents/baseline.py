@@ -14,6 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from crawl_agents.families import best_for, family_of
+from crawl_agents.phases import phase
 from crawl_agents.runfiles import read_record, write_json
 from crawl_agents.tasks import measure_of
 from crawl_env import entry_of
@@ -71,7 +72,8 @@ def load_or_compute_best(run_dir: Path | None, env_id: str, env_kwargs: dict) ->
     path = run_dir / "baseline.json" if run_dir is not None else None
     if path is not None and path.exists():
         return read_record(path, "delete it to search the best gait again")
-    gait = best_for(env_id, env_kwargs)
+    with phase("searching the best open-loop gait of this env, the yardstick (once per run)"):
+        gait = best_for(env_id, env_kwargs)
     if path is not None and gait is not None:
         write_json(path, gait)
     return gait

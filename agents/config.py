@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import yaml
 
 import crawl_env  # noqa: F401  (registers the ids)
@@ -148,6 +149,24 @@ def make_env(env_id: str, env_kwargs: dict, **options) -> gym.Env:
     """``gym.make(env_id, **env_kwargs, **options)``: the one place single envs are built
     (training's Dummy/SubprocVecEnv, evaluation, validation)."""
     return gym.make(env_id, **env_kwargs, **options)
+
+
+def compile_kernels(env_id: str, env_kwargs: dict) -> None:
+    """Step a single env and a native vector env of two of ``env_id`` once, so that numba
+    compiles the kernels they run, or loads them from its cache: in a fresh install that
+    takes 20-30 s (``crawl_agents.phases`` says so), then well under a second."""
+    env = make_env(env_id, env_kwargs)
+    env.reset(seed=0)
+    env.step(np.zeros(env.action_space.shape, env.action_space.dtype))
+    env.close()
+    vector = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point",
+                          **env_kwargs)  # fmt: skip
+    vector.reset(seed=0)
+    vector.step(np.zeros(vector.action_space.shape, vector.action_space.dtype))
+    vector.close()
+
+
+COMPILING = "compiling the physics kernels on first use (20-30 s once; numba caches them)"
 
 
 def check_env_kwargs(cfg: ExperimentConfig) -> None:

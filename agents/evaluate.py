@@ -19,8 +19,9 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecNormalize
 
 from crawl_agents import baseline, optimum_cache, runfiles
-from crawl_agents.config import ExperimentConfig, make_env
+from crawl_agents.config import COMPILING, ExperimentConfig, compile_kernels, make_env
 from crawl_agents.families import family_of
+from crawl_agents.phases import phase
 from crawl_agents.plots import plot_actions, plot_track, write_gif
 from crawl_agents.tasks import measure_of, statistics
 from crawl_env import entry_of
@@ -142,6 +143,8 @@ def evaluate_policy(
 def main(args) -> dict:
     """The ``crawl eval`` command; ``args`` from ``crawl_agents.cli``."""
     model, obs_normalizer, cfg, run_dir = runfiles.load_run(Path(args.run), args.trust_pickles)
+    with phase(COMPILING):
+        compile_kernels(cfg.env_id, cfg.env_kwargs)
     seed = cfg.eval_seed
     result = evaluate_policy(model, obs_normalizer, cfg, args.episodes, seed, render=args.video)
     summary = {"env_id": cfg.env_id, "episodes": args.episodes, **result["summary"]}

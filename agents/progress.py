@@ -6,6 +6,10 @@ compact line is printed at a fixed interval and once at the end (one line)::
 
     progress 12,288/600,000 steps (2.0%) | 1,234 steps/s | elapsed 0:00:10 | eta 0:07:56 |
     last eval 1.234 L/s | solver failures 0
+
+The rate (and so the ETA) is measured from the end of the first step, which on a cold
+numba cache compiles the physics kernels for tens of seconds; before a second step it is 0
+and the ETA ``?``.
 """
 
 from __future__ import annotations
@@ -54,12 +58,12 @@ class ProgressCallback(BaseCallback):
             mode = "bar" if self.stream.isatty() else "lines"
         self.mode = mode
         self.bar = None
-        self.started = self.last_line = time.monotonic()
-        self.start_steps = 0
+        self.last_line = time.monotonic()
+        self.rate_from = None  # (time, timesteps) at the end of the first step
 
     def _on_training_start(self) -> None:
-        self.start_steps = self.num_timesteps
-        self.started = self.last_line = time.monotonic()
+        self.last_line = time.monotonic()
+        self.rate_from = None
         if self.mode == "bar":
             from tqdm import tqdm
 
@@ -74,13 +78,16 @@ class ProgressCallback(BaseCallback):
             )
 
     def _on_step(self) -> bool:
+        first = self.rate_from is None
+        if first:  # the rate is measured from here: the first step may have compiled kernels
+            self.rate_from = (time.monotonic(), self.num_timesteps)
         if self.bar is not None:
             self.bar.update(self.num_timesteps - self.bar.n)
             self.bar.set_postfix_str(
                 f"eval {self.run.last_eval_text()}, failures {self.run.solver_failures}",
                 refresh=False,
             )
-        elif self.mode == "lines" and time.monotonic() - self.last_line >= self.every:
+        elif self.mode == "lines" and not first and time.monotonic() - self.last_line >= self.every:
             self.print_line()
         return True
 
@@ -91,7 +98,8 @@ class ProgressCallback(BaseCallback):
 
     def print_line(self) -> None:
         self.last_line = now = time.monotonic()
-        rate = (self.num_timesteps - self.start_steps) / max(now - self.started, 1e-9)
+        since, steps = self.rate_from or (now, self.num_timesteps)
+        rate = (self.num_timesteps - steps) / (now - since) if now > since else 0.0
         line = progress_line(
             self.num_timesteps,
             self.total,

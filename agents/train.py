@@ -46,8 +46,10 @@ from stable_baselines3.common.vec_env import (
 
 from crawl_agents import baseline, runfiles
 from crawl_agents.config import (
+    COMPILING,
     ExperimentConfig,
     check_env_kwargs,
+    compile_kernels,
     find_config,
     load_config,
     make_env,
@@ -55,6 +57,7 @@ from crawl_agents.config import (
 )
 from crawl_agents.errors import UserError, user_errors
 from crawl_agents.evaluate import evaluate_policy, reached
+from crawl_agents.phases import phase
 from crawl_agents.progress import ProgressCallback
 from crawl_agents.tasks import measure_of
 from crawl_agents.threads import resolve_threads, thread_policy
@@ -300,6 +303,8 @@ def train(
         model, previous = load_checkpoint(cfg, run_dir) if resume else (None, {})
         if resume:
             runfiles.trim_logs(run_dir, previous.get("timesteps", 0))
+        with phase(COMPILING):
+            compile_kernels(cfg.env_id, cfg.env_kwargs)
         model = model or build_model(cfg, run_dir)
         save_config(cfg, run_dir / "config.yaml")
         run = RunCallback(cfg, run_dir, previous, on_evaluation)

@@ -42,3 +42,29 @@ def test_messages_go_to_stderr_by_default(capsys):
         pass
     out, err = capsys.readouterr()
     assert out == "" and err.startswith("searching the best gait ...\n")
+
+
+def test_training_and_evaluation_say_when_they_compile_kernels(tmp_path, monkeypatch, capsys):
+    """Every phase announced at once (as on a cold numba cache, where the first step takes
+    20-30 s): compiling, then the run; evaluation compiles its env too."""
+    from crawl_agents import phases
+    from crawl_agents.cli import main
+    from tests.agents.helpers import new_run
+
+    monkeypatch.setattr(phases, "ANNOUNCE_AFTER", 0.0)
+    config = new_run(tmp_path / "config") / "config.yaml"
+    main(["train", str(config), "--out", str(tmp_path / "runs"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert err.startswith("compiling the physics kernels on first use (20-30 s once; numba")
+    (run_dir,) = (tmp_path / "runs").iterdir()
+    main(["eval", str(run_dir), "--episodes", "1", "--no-optimum"])
+    assert "compiling the physics kernels" in capsys.readouterr().err
+
+
+def test_the_baseline_search_is_announced(monkeypatch, capsys):
+    from crawl_agents import baseline, phases
+
+    monkeypatch.setattr(phases, "ANNOUNCE_AFTER", 0.0)
+    monkeypatch.setattr(baseline, "best_for", lambda *_: None)
+    assert baseline.load_or_compute_best(None, "crawl_env/Worm-v0", {}) is None
+    assert capsys.readouterr().err.startswith("searching the best open-loop gait of this env")

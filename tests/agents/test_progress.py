@@ -51,3 +51,23 @@ def test_on_a_terminal_the_bar_counts_towards_the_total_after_a_resume():
     assert callback.bar.n == 768
     callback.on_training_end()
     assert "75%" in stream.getvalue() and "768/1.02k" in stream.getvalue()
+
+
+def test_the_rate_and_eta_are_not_measured_across_the_first_step(monkeypatch):
+    """The first step compiles the kernels (86 s on a cold cache): the first line's rate is
+    that of the steps after it, 1,000 steps/s, and its ETA follows."""
+    now = [0.0]
+    monkeypatch.setattr("crawl_agents.progress.time", SimpleNamespace(monotonic=lambda: now[0]))
+    run = SimpleNamespace(last_eval_text=lambda: "-", solver_failures=0, wall_clock=lambda: 116)
+    stream = io.StringIO()
+    callback = ProgressCallback(run, total=600_064, mode="lines", every=30.0, stream=stream)
+    callback.model = SimpleNamespace(num_timesteps=0)
+    callback.on_training_start({}, {})
+    now[0], callback.model.num_timesteps = 86.0, 64
+    callback.on_step()  # the first step, compiled
+    now[0], callback.model.num_timesteps = 116.0, 64 + 30_000
+    callback.on_step()  # 30,000 steps in 30 s
+    assert stream.getvalue() == (
+        "progress 30,064/600,064 steps (5.0%) | 1,000 steps/s | elapsed 0:01:56 | eta 0:09:30"
+        " | last eval - | solver failures 0\n"
+    )
