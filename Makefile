@@ -23,9 +23,8 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]" $(TORCH) $(PINS)
 	touch $@
 
-# What the demo needs and no more: the CPU torch wheel and the train extra (a 1.5 GB venv
-# against 2.7 GB with every extra make test installs; the same .venv, which make test
-# completes later).
+# What the demo needs and no more: the CPU torch wheel and the train extra, not the test,
+# sweep, client and docs extras of make test (the same .venv, which make test completes).
 $(VENV)/.demo-installed: pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip

@@ -42,8 +42,25 @@ class Canvas:
         self.draw.polygon(self.to_px(points), fill=fill, outline=outline)
 
     def circle(self, point: np.ndarray, radius_px: float, fill: Color) -> None:
+        """A disc at ``point``; a point outside the frame (a goal out of view) is an arrow
+        of the same colour on the frame's edge, pointing towards it."""
         (x, y), r = self.to_px(point)[0], radius_px
-        self.draw.ellipse((x - r, y - r, x + r, y + r), fill=fill)
+        if 0.0 <= x < self.width and 0.0 <= y < self.height:
+            self.draw.ellipse((x - r, y - r, x + r, y + r), fill=fill)
+        else:
+            self.edge_arrow(np.array([x, y]), fill)
+
+    def edge_arrow(self, target_px: np.ndarray, fill: Color, size: float = 18.0) -> None:
+        """A narrow triangle (``size`` pixels long) just inside the frame's edge on the line
+        from its centre to the pixel ``target_px`` (outside the frame), its tip towards it."""
+        middle = np.array([self.width, self.height]) / 2.0
+        direction = (target_px - middle) / np.linalg.norm(target_px - middle)
+        reach = (middle - 4.0) / np.maximum(np.abs(direction), 1e-12)  # to each edge
+        tip = middle + direction * reach.min()
+        normal = np.array([-direction[1], direction[0]])
+        back = tip - size * direction
+        corners = [tip, back + 0.3 * size * normal, back - 0.3 * size * normal]
+        self.draw.polygon([tuple(c) for c in corners], fill=fill, outline=INK)
 
     def scale_bar(self, length: float, label: str) -> None:
         """A bar of ``length`` world units in the lower-left corner, labelled."""

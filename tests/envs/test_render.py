@@ -1,5 +1,5 @@
-"""Rendering: a ground grid fixed to the substrate, a caption with time and distance, and
-sheet labels that never overlap."""
+"""Rendering: a ground grid fixed to the substrate, a caption with time and distance,
+sheet labels that never overlap, and a goal out of view pointed to from the frame's edge."""
 
 from __future__ import annotations
 
@@ -61,3 +61,34 @@ def test_sheet_labels_never_overlap_and_the_legend_names_every_colour(lifted):
     texts = [text for text, _ in canvas.texts]
     assert all(label in texts for _, label in LEGEND)
     assert "lifted" not in texts  # no per-band labels
+
+
+def goal_pixels(frame: np.ndarray) -> np.ndarray:
+    """``(m, 2)`` (row, column) of the pixels in the goal's colour."""
+    from crawl_env.envs.worm_goal import GOAL_COLOUR
+
+    return np.argwhere(np.all(frame == GOAL_COLOUR, axis=-1))
+
+
+@pytest.mark.parametrize("distance", [0.4, 20.0])
+def test_a_goal_out_of_view_is_an_arrow_at_the_frame_edge_on_its_side(distance):
+    """The view spans two body lengths across (1.33 L up and down): a goal 20 L away is off
+    the frame, and a small arrow on its edge points to it; a goal 0.4 L away is its disc,
+    drawn where it is."""
+    env = gym.make("crawl_env/WormGoal-v0", render_mode="rgb_array",
+                   goal_distance_min=distance, goal_distance_max=distance)  # fmt: skip
+    env.reset(seed=0)
+    frame = env.render()
+    unwrapped = env.unwrapped
+    pixels = goal_pixels(frame)
+    height, width = frame.shape[:2]
+    offset = unwrapped.goal - unwrapped.positions.mean(axis=0)
+    seen = pixels.mean(axis=0) - [height / 2, width / 2]  # (down, right) from the middle
+    bearing = np.arctan2(-seen[0], seen[1])
+    assert abs(np.angle(np.exp(1j * (bearing - np.arctan2(offset[1], offset[0]))))) < 0.2
+    to_edge = np.min([pixels[:, 0], height - 1 - pixels[:, 0], pixels[:, 1],
+                      width - 1 - pixels[:, 1]])  # fmt: skip
+    if distance > 2.0:
+        assert 10 < len(pixels) < 500 and to_edge < 8  # an arrow at the edge
+    else:
+        assert len(pixels) > 2000  # the disc of the goal's radius
