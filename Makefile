@@ -69,6 +69,7 @@ test-rllib:
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet "gymnasium[mujoco]>=1.4,<2"
 	$(PY) benchmarks/throughput.py
+	$(PY) benchmarks/cold_start.py --out docs/results/bench-cold-start/cold_start.csv
 
 # The documentation site (docs/): a clean build, warnings as errors, every tutorial executed
 # (~2 min). docs-serve serves it on 127.0.0.1:$(DOCS_PORT); docs-check opens it in headless

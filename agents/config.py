@@ -154,7 +154,8 @@ def make_env(env_id: str, env_kwargs: dict, **options) -> gym.Env:
 def compile_kernels(env_id: str, env_kwargs: dict) -> None:
     """Step a single env and a native vector env of two of ``env_id`` once, so that numba
     compiles the kernels they run, or loads them from its cache: in a fresh install that
-    takes 20-30 s (``crawl_agents.phases`` says so), then well under a second."""
+    takes a minute or more (``benchmarks/cold_start.py``; ``COMPILING`` says so), then a
+    few seconds."""
     env = make_env(env_id, env_kwargs)
     env.reset(seed=0)
     env.step(np.zeros(env.action_space.shape, env.action_space.dtype))
@@ -166,7 +167,9 @@ def compile_kernels(env_id: str, env_kwargs: dict) -> None:
     vector.close()
 
 
-COMPILING = "compiling the physics kernels on first use (20-30 s once; numba caches them)"
+# a cold numba cache: 80-114 s for the worm and 90 s for the finite sheet on 2 busy cores
+# (benchmarks/cold_start.py, load 3.8), tens of seconds on an idle machine
+COMPILING = "compiling the physics kernels on first use (once, up to a few minutes; then cached)"
 
 
 def check_env_kwargs(cfg: ExperimentConfig) -> None:

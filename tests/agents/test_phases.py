@@ -46,7 +46,7 @@ def test_messages_go_to_stderr_by_default(capsys):
 
 def test_training_and_evaluation_say_when_they_compile_kernels(tmp_path, monkeypatch, capsys):
     """Every phase announced at once (as on a cold numba cache, where the first step takes
-    20-30 s): compiling, then the run; evaluation compiles its env too."""
+    a minute or more): compiling, then the run; evaluation compiles its env too."""
     from crawl_agents import phases
     from crawl_agents.cli import main
     from tests.agents.helpers import new_run
@@ -55,7 +55,7 @@ def test_training_and_evaluation_say_when_they_compile_kernels(tmp_path, monkeyp
     config = new_run(tmp_path / "config") / "config.yaml"
     main(["train", str(config), "--out", str(tmp_path / "runs"), "--no-progress"])
     err = capsys.readouterr().err
-    assert err.startswith("compiling the physics kernels on first use (20-30 s once; numba")
+    assert err.startswith("compiling the physics kernels on first use (once, up to a few")
     (run_dir,) = (tmp_path / "runs").iterdir()
     main(["eval", str(run_dir), "--episodes", "1", "--no-optimum"])
     assert "compiling the physics kernels" in capsys.readouterr().err
