@@ -13,6 +13,7 @@
     crawl paper optimum                          # the optimal gait against K and max_moment
     crawl paper turning                          # shape cycles turn the worm, centroid fixed
     crawl paper curvature --out DIR              # the sheet on a cylinder and a sphere
+    crawl paper substrates --out DIR             # the worm on friction fields and terrain
     crawl sweep configs/sweeps/k_ppo.yaml        # Ray Tune grid/random search of trials
 
 Heavy imports (torch, SB3) happen inside each command, so `crawl --help` is instant.
@@ -39,6 +40,7 @@ PAPER_EXAMPLES = {
     "optimum": "crawl_agents.paper.optimum",  # the worm's optimal gait against K and max_moment
     "turning": "crawl_agents.paper.turning",  # the worm turning with its centroid fixed (tables)
     "curvature": "crawl_agents.paper.curvature",  # the sheet on a cylinder and a sphere
+    "substrates": "crawl_agents.paper.substrates",  # the worm on friction fields and terrain
 }
 
 

@@ -52,6 +52,7 @@ from crawl_env.physics.checks import check_int, check_real
 UNIFORM, STRIPES, GRADIENT, PATCHES, TEXTURE, GRID = range(6)
 PLANE, WASHBOARD, RATCHET, TERRAIN, CYLINDER, SPHERE = range(6)
 SCALE = 1e6  # lengths and wave numbers lie in [1 / SCALE, SCALE], as every keyword
+FRICTION_PARAMS, SURFACE_PARAMS = 4, 5  # the lengths of the packed parameter vectors
 EMPTY = np.zeros((0, 4))
 
 
@@ -311,6 +312,125 @@ def _round_chart(kind, params, qx, qy, X, J, H):
 
 
 @njit(cache=True)
+def _height_third(kind, params, table, qx, qy):
+    """``(h_xxx, h_xxy, h_xyy, h_yyy)`` of a height field (the normal's second derivatives
+    need them)."""
+    if kind == TERRAIN:
+        fxxx, fxxy, fxyy, fyyy = 0.0, 0.0, 0.0, 0.0
+        for j in range(table.shape[0]):
+            kx, ky = table[j, 0], table[j, 1]
+            s = table[j, 3] * math.sin(kx * qx + ky * qy + table[j, 2])
+            fxxx += s * kx * kx * kx
+            fxxy += s * kx * kx * ky
+            fxyy += s * kx * ky * ky
+            fyyy += s * ky * ky * ky
+        return fxxx, fxxy, fxyy, fyyy
+    a, k, ex, ey = params[0], params[1], params[2], params[3]
+    theta = k * (ex * qx + ey * qy)
+    if kind == WASHBOARD:
+        f3 = -a * math.cos(theta)
+    else:  # RATCHET: f''' = scale r (r^2 - 1) ((1 + r^2) cos - 2 r (1 + sin^2)) / den^3
+        r = params[4]
+        c, s = math.cos(theta), math.sin(theta)
+        den = 1.0 - 2.0 * r * c + r * r
+        scale = a / math.asin(r)
+        f3 = scale * r * (r * r - 1.0) * ((1.0 + r * r) * c - 2.0 * r * (1.0 + s * s)) / den**3
+    k3 = f3 * k * k * k
+    return k3 * ex * ex * ex, k3 * ex * ex * ey, k3 * ex * ey * ey, k3 * ey * ey * ey
+
+
+@njit(cache=True)
+def normal_at(kind, params, table, qx, qy, X, J, H, order, n, dn, ddn):
+    """The unit normal ``n: (3,)`` at ``q``, oriented as ``J_x x J_y`` (up; away from a
+    round surface's centre), ``dn = dn/dq: (3, 2)`` and, if ``order >= 2``, ``ddn =
+    d^2 n/dq^2: (3, 2, 2)`` (else left alone), from ``surface_at``'s ``X, J, H`` at the same
+    ``q``. An angle measured about the normal needs ``dn`` in its force and ``ddn`` in its
+    Newton matrix."""
+    if kind == PLANE:
+        n[0], n[1], n[2] = 0.0, 0.0, 1.0
+        dn[:, :] = 0.0
+        if order >= 2:
+            ddn[:, :, :] = 0.0
+        return
+    if kind == CYLINDER or kind == SPHERE:
+        # n = (X - C) / R from the centre C (the nearest point of the axis on the cylinder,
+        # whose axial component is removed): dn = J / R, ddn = H / R likewise
+        R = params[0]
+        ex, ey = (params[1], params[2]) if kind == CYLINDER else (0.0, 0.0)
+        axis = (ex, ey, 0.0)
+        along = ex * X[0] + ey * X[1]
+        for a in range(3):
+            n[a] = (X[a] - along * axis[a]) / R + (1.0 if a == 2 else 0.0)
+            for b in range(2):
+                dn[a, b] = (J[a, b] - (ex * J[0, b] + ey * J[1, b]) * axis[a]) / R
+                if order >= 2:
+                    for g in range(2):
+                        ddn[a, b, g] = (H[a, b, g] - (ex * H[0, b, g] + ey * H[1, b, g])
+                                        * axis[a]) / R  # fmt: skip
+        return
+    _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn)
+
+
+@njit(cache=True, inline="always")
+def _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn):
+    """``normal_at`` of a height field: ``n = N / |N|``, ``N = (-h_x, -h_y, 1)``."""
+    hx, hy, hxx, hxy, hyy = J[2, 0], J[2, 1], H[2, 0, 0], H[2, 0, 1], H[2, 1, 1]
+    inv = 1.0 / math.sqrt(hx * hx + hy * hy + 1.0)
+    n[0], n[1], n[2] = -hx * inv, -hy * inv, inv
+    # N_b = -(h_xb, h_yb, 0); dn_b = (N_b - n (n . N_b)) / |N|
+    dN = ((-hxx, -hxy), (-hxy, -hyy), (0.0, 0.0))
+    p0 = n[0] * dN[0][0] + n[1] * dN[1][0]
+    p1 = n[0] * dN[0][1] + n[1] * dN[1][1]
+    dn[0, 0], dn[1, 0], dn[2, 0] = (
+        (dN[0][0] - n[0] * p0) * inv,
+        (dN[1][0] - n[1] * p0) * inv,
+        -n[2] * p0 * inv,
+    )
+    dn[0, 1], dn[1, 1], dn[2, 1] = (
+        (dN[0][1] - n[0] * p1) * inv,
+        (dN[1][1] - n[1] * p1) * inv,
+        -n[2] * p1 * inv,
+    )
+    if order < 2:
+        return
+    hxxx, hxxy, hxyy, hyyy = _height_third(kind, params, table, qx, qy)
+    for b in range(2):
+        for g in range(2):
+            # ddn_bg = [N_bg - n (n . N_bg + dn_g . N_b) - dn_g (n . N_b) - dn_b (n . N_g)]
+            # / |N|, with N_bg = -(h_xbg, h_ybg, 0) (symmetric: it depends on b + g)
+            ys = b + g
+            tx = -(hxxx if ys == 0 else (hxxy if ys == 1 else hxyy))
+            ty = -(hxxy if ys == 0 else (hxyy if ys == 1 else hyyy))
+            pb, pg = (p0 if b == 0 else p1), (p0 if g == 0 else p1)
+            across = n[0] * tx + n[1] * ty + dn[0, g] * dN[0][b] + dn[1, g] * dN[1][b]
+            ddn[0, b, g] = (tx - n[0] * across - dn[0, g] * pb - dn[0, b] * pg) * inv
+            ddn[1, b, g] = (ty - n[1] * across - dn[1, g] * pb - dn[1, b] * pg) * inv
+            ddn[2, b, g] = (-n[2] * across - dn[2, g] * pb - dn[2, b] * pg) * inv
+
+
+@njit(cache=True)
+def _normals_many(kind, params, table, q, n, dn, ddn):
+    X, J, H = np.empty(3), np.empty((3, 2)), np.empty((3, 2, 2))
+    for i in range(q.shape[0]):
+        surface_at(kind, params, table, q[i, 0], q[i, 1], X, J, H)
+        normal_at(kind, params, table, q[i, 0], q[i, 1], X, J, H, 2, n[i], dn[i], ddn[i])
+
+
+@njit(cache=True, inline="always")
+def unpack(ground):
+    """``(friction kind, params, table, surface kind, params, table)`` of a
+    ``Substrate.kernel_array()`` (views into it)."""
+    fk, sk = int(ground[0]), int(ground[1])
+    fr, fc, sr, sc = int(ground[2]), int(ground[3]), int(ground[4]), int(ground[5])
+    o = 6 + FRICTION_PARAMS + SURFACE_PARAMS
+    ft = ground[o : o + fr * fc].reshape((fr, fc))
+    st = ground[o + fr * fc : o + fr * fc + sr * sc].reshape((sr, sc))
+    fp = ground[6 : 6 + FRICTION_PARAMS]
+    sp = ground[6 + FRICTION_PARAMS : 6 + FRICTION_PARAMS + SURFACE_PARAMS]
+    return fk, fp, ft, sk, sp, st
+
+
+@njit(cache=True)
 def _friction_many(kind, params, table, q, out):
     for i in range(q.shape[0]):
         friction_at(kind, params, table, q[i, 0], q[i, 1], out[i])
@@ -465,7 +585,9 @@ class Patches(FrictionField):
 
     def __post_init__(self):
         for name in ("centres", "radii", "multipliers"):  # plain tuples: hashable, comparable
-            object.__setattr__(self, name, tuple(np.asarray(getattr(self, name), float).tolist()))
+            values = np.asarray(getattr(self, name), float).tolist()
+            nested = name == "centres"  # (K, 2): a tuple of pairs
+            object.__setattr__(self, name, tuple(map(tuple, values) if nested else values))
         table = self.table
         if not 1 <= table.shape[0] <= 256:
             raise ValueError(f"patches: 1 to 256 patches, got {table.shape[0]}")
@@ -590,6 +712,17 @@ class Surface:
         _surface_many(*self.packed(), flat, X, J, H)
         shape = q.shape[:-1]
         return X.reshape(*shape, 3), J.reshape(*shape, 3, 2), H.reshape(*shape, 3, 2, 2)
+
+    def normals(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The unit normal ``n: (..., 3)`` at points ``q: (..., 2)`` (see ``normal_at``)
+        and its derivatives ``dn: (..., 3, 2)``, ``ddn: (..., 3, 2, 2)``."""
+        q = np.asarray(q, dtype=np.float64)
+        flat = np.ascontiguousarray(q.reshape(-1, 2))
+        n = flat.shape[0]
+        nrm, dn, ddn = np.empty((n, 3)), np.empty((n, 3, 2)), np.empty((n, 3, 2, 2))
+        _normals_many(*self.packed(), flat, nrm, dn, ddn)
+        shape = q.shape[:-1]
+        return nrm.reshape(*shape, 3), dn.reshape(*shape, 3, 2), ddn.reshape(*shape, 3, 2, 2)
 
 
 @dataclass(frozen=True)
@@ -761,6 +894,16 @@ class Substrate:
     def packed(self) -> tuple:
         """``(friction kind, params, table, surface kind, params, table)`` for the kernels."""
         return (*self.friction.packed(), *self.surface.packed())
+
+    def kernel_array(self) -> np.ndarray:
+        """``packed()`` as one float64 vector (a kernel argument that costs one array to pass):
+        both kinds, both tables' shapes, the friction's 4 and the surface's 5 parameters,
+        then both tables; ``unpack`` reads it back."""
+        fk, fp, ft, sk, sp, st = self.packed()
+        if fp.shape != (FRICTION_PARAMS,) or sp.shape != (SURFACE_PARAMS,):
+            raise ValueError(f"packed parameters must be 4 and 5, got {fp.shape}, {sp.shape}")
+        head = [fk, sk, *ft.shape, *st.shape]
+        return np.concatenate([np.asarray(head, float), fp, sp, ft.ravel(), st.ravel()])
 
 
 def _part(value, presets: dict, base: type, what: str):
