@@ -5,21 +5,23 @@ python -m crawl_agents.demo --out out/demo
 
 from __future__ import annotations
 
-import argparse
 import math
 from pathlib import Path
 
 from PIL import Image
 
+from crawl_agents.errors import CommandParser, number
 from crawl_agents.gaits import rollout_wave
 from crawl_agents.runfiles import wrote
 from crawl_env.render.worm import draw_worm
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = CommandParser(prog="python -m crawl_agents.demo", description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder")
-    parser.add_argument("--seconds", type=float, default=10.0, help="duration of the gait")
+    parser.add_argument(
+        "--seconds", type=number(float, above=0.0), default=10.0, help="duration of the gait"
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     for friction in ("paper", "isotropic"):

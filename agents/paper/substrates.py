@@ -12,13 +12,13 @@ unless said otherwise. Writes ``gradient.csv``, ``gradient_drift.csv``, ``washbo
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from crawl_agents.errors import CommandParser
 from crawl_agents.paper.cycles import fit_power
 from crawl_agents.paper.optimum import write_csv
 from crawl_agents.runfiles import wrote
@@ -412,9 +412,7 @@ EXPERIMENTS = {
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(
-        prog="crawl paper substrates", description=__doc__.splitlines()[0]
-    )
+    parser = CommandParser(prog="crawl paper substrates", description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/substrates"), help="tables")
     parser.add_argument("--figures", type=Path, default=None, help="figures (default: --out)")
     args = parser.parse_args(argv)

@@ -73,7 +73,9 @@ def test_an_unknown_flag_is_one_line_naming_its_subcommand(capsys):
     )
 
 
-@pytest.mark.parametrize("name", ["example1", "example2", "optimum", "theory", "turning"])
+@pytest.mark.parametrize(
+    "name", ["example1", "example2", "optimum", "theory", "turning", "curvature", "substrates"]
+)
 def test_a_paper_command_shows_its_own_usage(name, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["paper", name, "--help"])
