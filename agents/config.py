@@ -160,6 +160,8 @@ def compile_kernels(env_id: str, env_kwargs: dict) -> None:
     env.reset(seed=0)
     env.step(np.zeros(env.action_space.shape, env.action_space.dtype))
     env.close()
+    if gym.spec(env_id).vector_entry_point is None:  # no native vector env to compile
+        return
     vector = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point",
                           **env_kwargs)  # fmt: skip
     vector.reset(seed=0)

@@ -200,7 +200,7 @@ def test_a_truncated_model_is_one_line_naming_the_file_and_what_to_do(tmp_path, 
         main(["eval", str(run_dir)])
     assert exit_info.value.code == 2
     assert capsys.readouterr().err == (
-        f"crawl eval: {model} cannot be read (File is not a zip file): it is truncated or "
+        f"crawl eval: {model} cannot be read (not a zip file): it is truncated or "
         f"corrupted; evaluate another copy ({run_dir}/model.zip, or the model.zip of its "
         f"checkpoint/ or checkpoint.prev/), or resume the run: crawl train --resume "
         f"{run_dir}\n"
