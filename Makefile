@@ -4,7 +4,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 TORCH ?= torch==2.13.0
-EXTRAS ?= train,dev,sweep,zoo,clients,docs
+EXTRAS ?= train,dev,sweep,zoo,clients,docs,render
 PINS ?=
 THREADS := OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 NUMBA_NUM_THREADS=1  # see tests/conftest.py
 # The oldest Gymnasium crawl-env supports (pyproject: gymnasium>=1.1); make test-floor runs
@@ -49,7 +49,7 @@ demo-quick: $(VENV)/.demo-installed
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(PY) -c "import ray.tune, rl_zoo3, torchrl, skrl"  # the extras' tests skip without them: fail instead
+	$(PY) -c "import ray.tune, rl_zoo3, torchrl, skrl, pygame"  # the extras' tests skip without them: fail instead
 	$(THREADS) $(PY) -m pytest -q
 
 # The Gymnasium floor, in a venv of its own (.venv-floor)

@@ -1,5 +1,6 @@
 """Rendering: a ground grid fixed to the substrate, a caption with time and distance,
-sheet labels that never overlap, and a goal out of view pointed to from the frame's edge."""
+sheet labels that never overlap, a goal out of view pointed to from the frame's edge, and
+``render_mode="human"`` (the ``render`` extra) showing the frames in a window."""
 
 from __future__ import annotations
 
@@ -92,3 +93,23 @@ def test_a_goal_out_of_view_is_an_arrow_at_the_frame_edge_on_its_side(distance):
         assert 10 < len(pixels) < 500 and to_edge < 8  # an arrow at the edge
     else:
         assert len(pixels) > 2000  # the disc of the goal's radius
+
+
+@pytest.mark.filterwarnings("ignore:.*'human' rendering.*HumanRendering wrapper")  # it says so
+@pytest.mark.parametrize("env_id", ["crawl_env/Worm-v0", "crawl_env/Sheet-v0"])
+def test_human_rendering_shows_each_frame_in_a_window(env_id, monkeypatch):
+    """``render_mode="human"`` is Gymnasium's HumanRendering around the rgb_array frames
+    (pygame, the ``render`` extra), here on SDL's headless driver: after a step the window
+    holds that step's frame, and ``render()`` returns None."""
+    pygame = pytest.importorskip("pygame", reason="the render extra (pygame) is not installed")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = gym.make(env_id, render_mode="human")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    assert env.render() is None
+    window = env
+    while not hasattr(window, "window"):
+        window = window.env
+    shown = pygame.surfarray.array3d(window.window).transpose(1, 0, 2)
+    assert np.array_equal(shown, env.unwrapped.render())
+    env.close()
