@@ -169,8 +169,8 @@ def compile_kernels(env_id: str, env_kwargs: dict) -> None:
     vector.close()
 
 
-# a cold numba cache: 80-114 s for the worm and 90 s for the finite sheet on 2 busy cores
-# (benchmarks/cold_start.py, load 3.8), tens of seconds on an idle machine
+# a cold numba cache costs a minute or more on 2 shared cores (benchmarks/cold_start.py,
+# docs/results/bench-cold-start/); a warm one a second or two
 COMPILING = "compiling the physics kernels on first use (once, up to a few minutes; then cached)"
 
 
