@@ -4,7 +4,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 TORCH ?= torch==2.13.0
-EXTRAS ?= train,dev,sweep,zoo,clients,docs
+EXTRAS ?= train,dev,sweep,zoo,clients,docs,render
 PINS ?=
 THREADS := OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 NUMBA_NUM_THREADS=1  # see tests/conftest.py
 # The oldest Gymnasium crawl-env supports (pyproject: gymnasium>=1.1); make test-floor runs
@@ -23,17 +23,33 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]" $(TORCH) $(PINS)
 	touch $@
 
-.PHONY: demo test test-floor test-rllib bench clean dist dist-check docs docs-serve docs-check
+# What the demo needs and no more: the CPU torch wheel and the train extra, not the test,
+# sweep, client and docs extras of make test (the same .venv, which make test completes).
+$(VENV)/.demo-installed: pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet $(TORCH)
+	$(PY) -m pip install --quiet -e ".[train]" $(TORCH)
+	touch $@
+
+.PHONY: demo demo-quick test test-floor test-rllib bench clean dist dist-check docs docs-serve docs-check
 # The main job: PPO on the default worm config (~3 min on 2 cores), then a deterministic
 # evaluation against the best open-loop wave, the solver-refinement check and a GIF.
-demo: $(VENV)/.installed
-	$(VENV)/bin/crawl train configs/worm_ppo.yaml --out runs/demo
+demo: $(VENV)/.demo-installed
+	$(VENV)/bin/crawl train worm_ppo --out runs/demo
 	$(VENV)/bin/crawl eval "$$(ls -td runs/demo/*/ | head -n 1)" --verify --video
+
+# A first look in about a minute: the same config for 20k steps (a policy that barely
+# moves yet), one evaluation episode with its GIF, no optimum (computed once per worm, ~1 min)
+demo-quick: $(VENV)/.demo-installed
+	$(VENV)/bin/crawl train worm_ppo --timesteps 20000 --out runs/demo-quick
+	$(VENV)/bin/crawl eval "$$(ls -td runs/demo-quick/*/ | head -n 1)" --episodes 1 --video \
+		--no-optimum
 
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(PY) -c "import ray.tune, rl_zoo3, torchrl, skrl"  # the extras' tests skip without them: fail instead
+	$(PY) -c "import ray.tune, rl_zoo3, torchrl, skrl, pygame"  # the extras' tests skip without them: fail instead
 	$(THREADS) $(PY) -m pytest -q
 
 # The Gymnasium floor, in a venv of its own (.venv-floor)
@@ -53,6 +69,7 @@ test-rllib:
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet "gymnasium[mujoco]>=1.4,<2"
 	$(PY) benchmarks/throughput.py
+	$(PY) benchmarks/cold_start.py --out docs/results/bench-cold-start/cold_start.csv
 
 # The documentation site (docs/): a clean build, warnings as errors, every tutorial executed
 # (~2 min). docs-serve serves it on 127.0.0.1:$(DOCS_PORT); docs-check opens it in headless

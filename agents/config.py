@@ -8,11 +8,13 @@ by the dataclass field type.
 from __future__ import annotations
 
 import dataclasses
+import importlib.resources
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import yaml
 
 import crawl_env  # noqa: F401  (registers the ids)
@@ -20,6 +22,7 @@ import crawl_env  # noqa: F401  (registers the ids)
 EVAL_SEED_OFFSET = 10_000  # evaluation episodes are seeded from seed + this
 # the documented default env of a config (``env_id``) and of ``crawl optimize --env-id``
 DEFAULT_ENV_ID = "crawl_env/Worm-v0"
+SHIPPED_CONFIGS = "crawl_agents.configs"  # the repository's configs/, shipped in the wheel
 
 
 @dataclass
@@ -54,6 +57,17 @@ class PPOConfig:
     """Initial log standard deviation of the Gaussian policy."""
     net_arch: list[int] = field(default_factory=lambda: [64, 64])
     """Hidden layer sizes, shared by the separate policy and value networks."""
+
+    def policy_kwargs(self) -> dict:
+        """The policy's keywords (``PPO(policy_kwargs=...)``, ``ActorCriticPolicy(...)``):
+        separate policy and value networks of ``net_arch``, ``log_std_init``."""
+        return {"net_arch": {"pi": list(self.net_arch), "vf": list(self.net_arch)},
+                "log_std_init": self.log_std_init}  # fmt: skip
+
+    def algorithm_kwargs(self) -> dict:
+        """The others, PPO's own keywords."""
+        hyper = dataclasses.asdict(self)
+        return {k: v for k, v in hyper.items() if k not in ("net_arch", "log_std_init")}
 
 
 VECTORIZATIONS = ("native", "dummy", "subprocess")
@@ -137,6 +151,29 @@ def make_env(env_id: str, env_kwargs: dict, **options) -> gym.Env:
     return gym.make(env_id, **env_kwargs, **options)
 
 
+def compile_kernels(env_id: str, env_kwargs: dict) -> None:
+    """Step a single env and a native vector env of two of ``env_id`` once, so that numba
+    compiles the kernels they run, or loads them from its cache: in a fresh install that
+    takes a minute or more (``benchmarks/cold_start.py``; ``COMPILING`` says so), then a
+    few seconds."""
+    env = make_env(env_id, env_kwargs)
+    env.reset(seed=0)
+    env.step(np.zeros(env.action_space.shape, env.action_space.dtype))
+    env.close()
+    if gym.spec(env_id).vector_entry_point is None:  # no native vector env to compile
+        return
+    vector = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point",
+                          **env_kwargs)  # fmt: skip
+    vector.reset(seed=0)
+    vector.step(np.zeros(vector.action_space.shape, vector.action_space.dtype))
+    vector.close()
+
+
+# a cold numba cache costs a minute or more on 2 shared cores (benchmarks/cold_start.py,
+# docs/results/bench-cold-start/); a warm one a second or two
+COMPILING = "compiling the physics kernels on first use (once, up to a few minutes; then cached)"
+
+
 def check_env_kwargs(cfg: ExperimentConfig) -> None:
     """Build the config's env once, so that a bad ``env_kwargs`` fails before any run dir
     exists (``ValueError``/``TypeError`` naming the keyword)."""
@@ -206,10 +243,35 @@ def config_from_dict(data: dict) -> ExperimentConfig:
 
 
 def load_config(path: str | Path) -> ExperimentConfig:
-    """Read a YAML experiment file; missing keys take the dataclass defaults."""
-    with open(path) as stream:
+    """Read a YAML experiment file (a path, or a shipped config's resource from
+    ``find_config``); missing keys take the dataclass defaults."""
+    with open(path) if isinstance(path, str | Path) else path.open() as stream:
         data = yaml.safe_load(stream) or {}
     return config_from_dict(data)
+
+
+def shipped_configs() -> dict[str, importlib.resources.abc.Traversable]:
+    """The experiment configs shipped in the package (``crawl_agents.configs``) by name:
+    ``{"worm_ppo": <its worm_ppo.yaml>, ...}`` (not RL Zoo's ``rlzoo_ppo.yml``)."""
+    root = importlib.resources.files(SHIPPED_CONFIGS)
+    return {entry.name.removesuffix(".yaml"): entry for entry in sorted(root.iterdir(), key=str)
+            if entry.name.endswith(".yaml")}  # fmt: skip
+
+
+def find_config(name: str):
+    """The experiment file ``name``: a path if there is a file there, else the shipped config
+    of that name (``worm_ppo`` or ``worm_ppo.yaml``), so that ``crawl train worm_ppo`` works
+    from any directory and from a wheel. A missing path (``FileNotFoundError``) or an
+    unknown name (``ValueError`` listing the shipped ones) otherwise."""
+    if Path(name).is_file():
+        return Path(name)
+    shipped = shipped_configs()
+    if "/" not in name and name.removesuffix(".yaml") in shipped:
+        return shipped[name.removesuffix(".yaml")]
+    if "/" in name:
+        raise FileNotFoundError(2, "no such file", name)
+    raise ValueError(f"no such file, and no shipped config of that name; shipped: "
+                     f"{', '.join(shipped)}")  # fmt: skip
 
 
 def save_config(cfg: ExperimentConfig, path: str | Path) -> None:

@@ -1,6 +1,7 @@
 """Rendering: a ground grid fixed to the substrate, a caption with time and distance, sheet
-labels that never overlap, and the ground under the worm (friction shading, height
-contours)."""
+labels that never overlap, the ground under the worm and the sheet (friction shading, height
+contours), a goal out of view pointed to from the frame's edge, and ``render_mode="human"``
+(the ``render`` extra) showing the frames in a window."""
 
 from __future__ import annotations
 
@@ -176,3 +177,54 @@ def test_an_env_on_a_substrate_renders_its_ground(env_id):
     flat = gym.make(env_id, render_mode="rgb_array")
     flat.reset(seed=0)
     assert colour_fraction(flat.render(), CONTOUR) == 0.0
+
+
+def goal_pixels(frame: np.ndarray) -> np.ndarray:
+    """``(m, 2)`` (row, column) of the pixels in the goal's colour."""
+    from crawl_env.envs.worm_goal import GOAL_COLOUR
+
+    return np.argwhere(np.all(frame == GOAL_COLOUR, axis=-1))
+
+
+@pytest.mark.parametrize("distance", [0.4, 20.0])
+def test_a_goal_out_of_view_is_an_arrow_at_the_frame_edge_on_its_side(distance):
+    """The view spans two body lengths across (1.33 L up and down): a goal 20 L away is off
+    the frame, and a small arrow on its edge points to it; a goal 0.4 L away is its disc,
+    drawn where it is."""
+    env = gym.make("crawl_env/WormGoal-v0", render_mode="rgb_array",
+                   goal_distance_min=distance, goal_distance_max=distance)  # fmt: skip
+    env.reset(seed=0)
+    frame = env.render()
+    unwrapped = env.unwrapped
+    pixels = goal_pixels(frame)
+    height, width = frame.shape[:2]
+    offset = unwrapped.goal - unwrapped.positions.mean(axis=0)
+    seen = pixels.mean(axis=0) - [height / 2, width / 2]  # (down, right) from the middle
+    bearing = np.arctan2(-seen[0], seen[1])
+    assert abs(np.angle(np.exp(1j * (bearing - np.arctan2(offset[1], offset[0]))))) < 0.2
+    to_edge = np.min([pixels[:, 0], height - 1 - pixels[:, 0], pixels[:, 1],
+                      width - 1 - pixels[:, 1]])  # fmt: skip
+    if distance > 2.0:
+        assert 10 < len(pixels) < 500 and to_edge < 8  # an arrow at the edge
+    else:
+        assert len(pixels) > 2000  # the disc of the goal's radius
+
+
+@pytest.mark.filterwarnings("ignore:.*'human' rendering.*HumanRendering wrapper")  # it says so
+@pytest.mark.parametrize("env_id", ["crawl_env/Worm-v0", "crawl_env/Sheet-v0"])
+def test_human_rendering_shows_each_frame_in_a_window(env_id, monkeypatch):
+    """``render_mode="human"`` is Gymnasium's HumanRendering around the rgb_array frames
+    (pygame, the ``render`` extra), here on SDL's headless driver: after a step the window
+    holds that step's frame, and ``render()`` returns None."""
+    pygame = pytest.importorskip("pygame", reason="the render extra (pygame) is not installed")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = gym.make(env_id, render_mode="human")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    assert env.render() is None
+    window = env
+    while not hasattr(window, "window"):
+        window = window.env
+    shown = pygame.surfarray.array3d(window.window).transpose(1, 0, 2)
+    assert np.array_equal(shown, env.unwrapped.render())
+    env.close()
