@@ -68,10 +68,14 @@ def test_a_missing_config_file(write, capsys):
 
 
 def test_an_unknown_config_name_lists_the_shipped_ones(write, capsys):
+    """Every experiment file of the repository's configs/ is shipped and listed (RL Zoo's
+    hyperparameter file ``rlzoo_ppo.yml`` is no experiment, so not)."""
+    folder = Path(__file__).resolve().parents[2] / "configs"
+    shipped = ", ".join(sorted(path.stem for path in folder.glob("*.yaml")))
+    assert "worm_ppo" in shipped and "rlzoo" not in shipped
     assert one_line_error(["train", "worm_ppx"], capsys) == (
-        "crawl train: worm_ppx: no such file, and no shipped config of that name; shipped: "
-        "sheet_finite_ppo, sheet_ppo, worm_goal_ppo, worm_lift_isotropic_ppo, worm_lift_ppo, "
-        "worm_ppo, worm_turn_isotropic_ppo, worm_turn_ppo, worm_wave_ppo"
+        f"crawl train: worm_ppx: no such file, and no shipped config of that name; shipped: "
+        f"{shipped}"
     )
 
 
