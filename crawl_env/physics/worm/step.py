@@ -72,7 +72,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from numba import literally, njit, prange
+from numba import njit, prange
 
 from crawl_env.physics.checks import POSITIVE, Int, Real, check_ranges
 from crawl_env.physics.kernels import max_abs
@@ -272,10 +272,6 @@ def advance(params: WormParams, x, full_moments, friction, out, stats, substrate
     kernel(x, full_moments, friction, path, ground, *params.kernel_args, out, stats)
 
 
-# The kernels below take the substrate's ``path`` (flat, field, surface) as a compile-time
-# literal (``literally(path)``): each path is compiled, and cached, on its own, with the
-# others' branches pruned, so that flat ground compiles no field or surface code (an
-# empty numba cache's first Worm-v0 step: 95-99 s before, 74 s after, at load 3).
 @njit(cache=True)
 def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path, ground, gw):
     """Solve ``W D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
@@ -295,7 +291,6 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
     for every iteration and ends the solve when it runs out; ``budget[1]``, ``budget[2]``
     count factorisations and residual evaluations.
     """
-    literally(path)
     l0, k_s, k_b, mu_t, mu_n, tol_abs, max_iter = prm
     res, rhs, lu_coef = work[0], work[2], work[9]
     n_nodes = xn.shape[0]
@@ -349,7 +344,6 @@ def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, g
     Stage 1: ``W D(X1)(X1 - x0) = gamma h G(X1)``; stage 2: ``W D(X2)(X2 - b) = gamma h
     G(X2)`` with ``b = x0 + (1 - gamma)/gamma (X1 - x0)``; ``xn = X2`` (stiffly accurate).
     """
-    literally(path)
     x1, b = work[5], work[6]
     c = GAMMA * h
     x1[:] = x0
@@ -377,7 +371,6 @@ def _advance_one(
     adjoint, ``worm.adjoint``); capacity 0 records nothing. Returns the number of steps
     taken, which exceeds the capacity when the record was too short (it is then partial).
     """
-    literally(path)
     n_nodes = x.shape[0]
     work = stage_scratch(n_nodes)
     gw = surface_scratch(0 if path == FLAT else n_nodes)
@@ -441,7 +434,6 @@ def _advance_serial(
     max_halvings, max_step_iterations, out, stats,
 ):  # fmt: skip
     """``_advance_one`` for each worm of the batch, on this thread."""
-    literally(path)
     record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in range(x.shape[0]):
         _advance_one(
@@ -463,7 +455,6 @@ def _advance_parallel(
     Each worm has its own Newton iteration, substep halving and scratch: a worm that needs
     many halvings delays, but never changes, the others.
     """
-    literally(path)
     record, record_h = np.empty((0, 3, x.shape[1], 2)), np.empty(0)
     for w in prange(x.shape[0]):
         _advance_one(
