@@ -198,11 +198,12 @@ def record_path(run_dir: Path, summary: dict) -> Path:
 def optimum_summary(run_dir: Path, cfg: ExperimentConfig, summary: dict) -> dict:
     """The optimal periodic gait without lifting (``crawl_agents.optimum_cache``) over the
     episode's duration and the policy's share of it; ``lifts``: whether the policy may lift
-    (and so beat it). Under isotropic friction that optimum is 0, by the theorem: not
-    computed."""
+    (and so beat it). Under isotropic friction on flat, uniform ground that optimum is 0, by
+    the theorem: not computed (a friction field or a curved surface breaks the theorem, and
+    the optimum is searched for there)."""
     config = entry_of(cfg.env_id).configure(cfg.env_kwargs)
     out = {"lifts": config.friction_control}
-    if config.params.mu_t == config.params.mu_n:
+    if config.params.mu_t == config.params.mu_n and config.substrate.is_trivial:
         return {**out, "optimum_gait": None, "optimum_speed": 0.0}
     seconds = summary["episode_seconds"]
     out.update(optimum_cache.optimum_over(run_dir, cfg.env_id, cfg.env_kwargs, seconds))

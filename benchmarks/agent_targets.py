@@ -22,7 +22,10 @@ it; the sheet with friction control at least the tuned inchworm (1.0x); the fini
 sheet without lifting at least the best two-band cycle (1.0x); the lifting worm (paper
 and isotropic friction) at least the best open-loop gait of its families (the wave and
 the worm's inchworm, 1.0x); turning (WormTurn-v0, under the paper's and under isotropic
-friction) at least the best open-loop turner (1.0x; the rates are in rad/s). The goal task
+friction) at least the best open-loop turner (1.0x; the rates are in rad/s); the worm on a
+washboard under isotropic friction, on the ground WormTerrain-v0 draws, and the finite
+sheet on a sphere (fixed friction weights) at least the best open-loop gait on the same
+ground (1.0x: the travelling wave, the two-band cycle). The goal task
 (WormGoal-v0) has no target: its own table gives the success rate and the median time to
 goal over 100 seeded episodes, the policy's next to the aimed open-loop wave's.
 """
@@ -42,7 +45,8 @@ from crawl_agents.cli import build_parser
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 TARGETS = {"worm_ppo": 1.2, "worm_wave_ppo": 0.95, "sheet_ppo": 1.0, "sheet_finite_ppo": 1.0,
            "worm_lift_ppo": 1.0, "worm_lift_isotropic_ppo": 1.0, "worm_turn_ppo": 1.0,
-           "worm_turn_isotropic_ppo": 1.0}  # fmt: skip
+           "worm_turn_isotropic_ppo": 1.0, "worm_washboard_ppo": 1.0, "worm_terrain_ppo": 1.0,
+           "sheet_sphere_ppo": 1.0}  # fmt: skip
 GOAL_CONFIGS = {"worm_goal_ppo": 100}  # evaluation episodes
 VERIFY_LIMIT = 0.05
 

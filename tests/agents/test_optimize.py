@@ -267,3 +267,30 @@ def test_the_optimum_key_holds_the_substrate_and_drawn_ground_has_no_optimum():
     assert not optimum_cache.applies("crawl_env/WormTerrain-v0")
     with pytest.raises(ValueError, match="draws its ground per episode"):
         optimize.worm_setup("crawl_env/WormTerrain-v0", {})
+
+
+@pytest.mark.parametrize(
+    ("env_kwargs", "searched"),
+    [({"friction": "isotropic"}, False),
+     ({"friction": "isotropic", "substrate": "washboard"}, True),
+     ({"friction": "isotropic", "substrate": "gradient"}, True)],
+)  # fmt: skip
+def test_the_isotropic_optimum_is_zero_only_on_flat_uniform_ground(
+    tmp_path, monkeypatch, env_kwargs, searched
+):
+    """The theorem makes the isotropic worm's optimum 0 on flat, uniform ground only: on a
+    washboard or a friction gradient the optimum is searched for (here: read from the
+    cache)."""
+    from crawl_agents.config import config_from_dict
+    from crawl_agents.evaluate import optimum_summary
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    if searched:
+        cached_optimum("crawl_env/Worm-v0", env_kwargs)
+    cfg = config_from_dict({"env_id": "crawl_env/Worm-v0", "env_kwargs": env_kwargs})
+    summary = optimum_summary(tmp_path, cfg, {"episode_seconds": 50.0, "mean_speed": 0.5})
+    if searched:
+        assert summary["optimum_speed"] == 2.5
+        assert summary["optimum_ratio"] == pytest.approx(0.2)
+    else:
+        assert summary == {"lifts": False, "optimum_gait": None, "optimum_speed": 0.0}
