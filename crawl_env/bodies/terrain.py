@@ -1,7 +1,8 @@
 """Seeded families of ground, one drawn per episode (``crawl_env/WormTerrain-v0``).
 
+``pick_family(terrain, rng)`` resolves ``"mixed"`` to one of the four families, and
 ``draw_substrate(family, strength, length, rng)`` draws a ``physics.substrate.Substrate``
-from ``rng`` (the env's generator, so an episode's ground is fixed by its seed). Each
+of a family from ``rng`` (the env's generator, so an episode's ground is fixed by its seed). Each
 family's parameters are drawn uniformly from the ranges below, lengths in body lengths
 (scaled by ``length``), amplitudes, contrasts and slopes times ``strength``; directions are
 uniform on the circle:
@@ -40,10 +41,17 @@ def check_length(length: float) -> None:
     check_real("length", length, low=1.0 / (SCALE * low), high=SCALE / high)
 
 
+def pick_family(terrain: str, rng: np.random.Generator) -> str:
+    """The family of ``FAMILIES`` the ``terrain`` keyword draws from: itself, or for
+    ``"mixed"`` one drawn uniformly from ``rng``."""
+    if terrain == "mixed":
+        return FAMILIES[int(rng.integers(len(FAMILIES)))]
+    return terrain
+
+
 def draw_substrate(family: str, strength: float, length: float, rng: np.random.Generator):
     """A ``Substrate`` of ``family`` (one of ``TERRAINS``) drawn from ``rng``."""
-    if family == "mixed":
-        family = FAMILIES[int(rng.integers(len(FAMILIES)))]
+    family = pick_family(family, rng)
     angle = float(rng.uniform(-math.pi, math.pi))
     if family == "texture":
         seed, contrast, wavelength = (

@@ -14,7 +14,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from crawl_env.bodies.terrain import TERRAINS, check_length, draw_substrate
+from crawl_env.bodies.terrain import TERRAINS, check_length, draw_substrate, pick_family
 from crawl_env.bodies.worm import WormBody, resting_start
 from crawl_env.bodies.worm_config import WORM_RANGES, WormConfig, worm_config
 from crawl_env.physics.checks import Choice, Real, check_ranges
@@ -82,6 +82,7 @@ class WormTerrainBody(WormBody):
         self.tail_bounds = (low, high)
         self._substrates: list[Substrate] = [self.substrate] * self.num
         self._grounds = [FLAT_GROUND] * self.num
+        self._families = np.full(self.num, "flat", dtype=f"<U{max(map(len, TERRAINS))}")
 
     def substrate_of(self, index: int) -> Substrate:
         return self._substrates[index]
@@ -89,11 +90,19 @@ class WormTerrainBody(WormBody):
     def reset(self, index: int, rng: np.random.Generator) -> None:
         """Draw worm ``index``'s ground from ``rng``, then reset it on that ground."""
         config = self.config
-        substrate = draw_substrate(config.terrain, config.terrain_strength,
-                                   self.params.length, rng)  # fmt: skip
+        family = pick_family(config.terrain, rng)
+        substrate = draw_substrate(family, config.terrain_strength, self.params.length, rng)
         self._substrates[index], self._grounds[index] = substrate, pack(substrate)
+        self._families[index] = family
         self._start = resting_start(self.params, substrate)
         super().reset(index, rng)
+
+    def info(self, index: int | None = None) -> dict:
+        """The worm's diagnostics and ``terrain``: the family its ground was drawn from
+        (``"flat"`` before its first reset)."""
+        families = self._families if index is None else self._families[index : index + 1]
+        terrain = families.copy() if index is None else str(families[0])
+        return {**super().info(index), "terrain": terrain}
 
     def observe(self, head: np.ndarray, tail: np.ndarray, rows: slice, moving: bool) -> None:
         super().observe(head, tail, rows, moving)

@@ -74,7 +74,9 @@ frame, which the heading entries relate to the body's.
 As ``Worm-v0``: ``reward = reward_forward + reward_ctrl``, ``reward_forward`` the
 displacement along +x of the contact centroid of the episode's friction field, ``sum
 m(q_i) q_i / sum m(q_i)``, in chart coordinates and body lengths (the mean of the nodes
-under uniform friction). ``info`` holds the terms of ``Worm-v0``.
+under uniform friction). ``info`` holds the terms of ``Worm-v0`` and ``terrain``, the
+family the episode's ground was drawn from (``"texture"``, ``"gradient"``,
+``"washboard"`` or ``"hills"``; with ``terrain="mixed"`` the one drawn).
 
 ## Starting State
 The episode's ground is drawn from the reset's generator, then the worm is laid on it

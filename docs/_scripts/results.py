@@ -84,6 +84,7 @@ def lift_optimum(friction: str) -> Step:
 
 
 AGENT_CONFIGS = ("worm_ppo", "worm_wave_ppo", "sheet_ppo")  # seed 0: about 15 minutes
+SUBSTRATE_CONFIGS = ("worm_washboard_ppo", "worm_terrain_ppo", "sheet_sphere_ppo")
 
 
 def evaluate(config: str) -> Step:
@@ -153,6 +154,16 @@ JOBS = (
                "--out OUT/runs --results OUT/agent_targets.json", stdout="agent_targets.md",
                files={"OUT/agent_targets.json": "agent_targets.json"}),
         *(evaluate(config) for config in AGENT_CONFIGS))),
+    Job("agents-substrates", "PPO on the washboard, on drawn terrain and on the sphere, and "
+        "the flat policy on every terrain family (~1.5 h)", (
+        python(f"benchmarks/agent_targets.py --seeds 0 --configs {' '.join(SUBSTRATE_CONFIGS)} "
+               "--out OUT/runs --results OUT/agent_targets.json", stdout="agent_targets.md",
+               files={"OUT/agent_targets.json": "agent_targets.json"}),
+        *(evaluate(config) for config in SUBSTRATE_CONFIGS),
+        crawl("train worm_ppo --out OUT/runs/worm_ppo --no-progress"),
+        python("benchmarks/terrain_robustness.py --flat 'OUT/runs/worm_ppo/*' "
+               "--terrain 'OUT/runs/worm_terrain_ppo/*' --out OUT/robustness.csv",
+               stdout="robustness.md", files={"OUT/robustness.csv": "robustness.csv"}))),
     Job("bench-throughput", "env steps/s against Swimmer-v5 (~4 min; gymnasium[mujoco])", (
         python("benchmarks/throughput.py", stdout="throughput.txt"),)),
     Job("optimize-lift", "the optimal lifting gaits, isotropic and paper friction (~8 min)", (

@@ -39,13 +39,25 @@ def test_each_family_draws_its_own_kind_of_ground(family):
         assert isinstance(part_of(env.unwrapped.substrate), PARTS[family])
 
 
-def test_mixed_draws_every_family():
+def test_mixed_draws_every_family_and_info_names_the_one_drawn():
     env = gym.make(ID)
     kinds = set()
     for seed in range(30):
-        env.reset(seed=seed)
-        kinds.add(type(part_of(env.unwrapped.substrate)))
+        _, info = env.reset(seed=seed)
+        kind = type(part_of(env.unwrapped.substrate))
+        assert kind is PARTS[info["terrain"]]
+        _, _, _, _, info = env.step(env.action_space.sample())
+        assert kind is PARTS[info["terrain"]]  # the episode's, at every step
+        kinds.add(kind)
     assert kinds == set(PARTS.values())
+
+
+def test_the_vector_envs_info_names_each_slots_family_as_a_single_env_does():
+    vector = gym.make_vec(ID, num_envs=4, vectorization_mode="vector_entry_point")
+    _, info = vector.reset(seed=7)
+    singles = [gym.make(ID).reset(seed=7 + i)[1]["terrain"] for i in range(4)]
+    assert info["terrain"].tolist() == singles
+    assert set(singles) <= set(FAMILIES)
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"action_mode": "wave"}, {"friction_control": True}],
