@@ -127,15 +127,12 @@ def last_cycle(cycle: SurfaceCycle):
 
 def displacement(sheet, start: np.ndarray, end: np.ndarray) -> float:
     """The body's displacement along +x from ``start`` to ``end`` ``(n_dofs,)``, in body
-    lengths: on the sphere the arc ``R alpha`` its centre of mass turns through about the
-    sphere's centre (about the y axis; for a body that returns to its shape, the rotation
-    of every point), elsewhere the change of its (chart, i.e. arc-length) centroid."""
-    if not isinstance(sheet.surface, Sphere):
-        return float(sheet.body_centroid(end)[0] - sheet.body_centroid(start)[0])
-    radius = sheet.surface.radius
-    centre = np.array([*sheet.params.centre, -radius])
-    a, b = sheet.surface_centroid(start) - centre, sheet.surface_centroid(end) - centre
-    return float(radius * math.atan2(a[2] * b[0] - a[0] * b[2], a @ b))
+    lengths: the change of its centre of mass as a place on the ground
+    (``Sheet.ground_centroid``, what ``Sheet-v0`` rewards): on the sphere the arc ``R
+    alpha`` its centre of mass turns through about the sphere's centre (about the y axis;
+    for a body that returns to its shape, the rotation of every point), elsewhere the
+    change of its (chart, i.e. arc-length) centroid."""
+    return float(sheet.ground_centroid(end)[0] - sheet.ground_centroid(start)[0])
 
 
 def cycle_displacement(cycle: SurfaceCycle) -> float:
