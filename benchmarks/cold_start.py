@@ -5,7 +5,9 @@ numba compiles every kernel an env uses (issue 18).
 
 Each row runs in a fresh process with an empty numba cache of its own
 (``NUMBA_CACHE_DIR``), so nothing compiled before counts: the worm and the finite sheet,
-a single env (``gym.make``) and a native vector env of 64; the seconds to import
+a single env (``gym.make``) and a native vector env of 64, and a single worm on a
+washboard and sheet on a sphere (on flat, uniform ground only the flat kernels are
+compiled; any other ground compiles those of fields and surfaces too); the seconds to import
 ``crawl_env``, to make the env, its first reset, its first step, its second step (warm),
 and then the same in a second fresh process on the cache the first one wrote (what every
 later run pays). The machine's load is printed first: on a shared machine, compare rows
@@ -27,8 +29,10 @@ from pathlib import Path
 CASES = [  # (label, env id, keywords, envs: 1 is gym.make, more a native vector env)
     ("worm", "crawl_env/Worm-v0", {}, 1),
     ("worm", "crawl_env/Worm-v0", {}, 64),
+    ("washboard", "crawl_env/Worm-v0", {"substrate": "washboard"}, 1),
     ("finite sheet", "crawl_env/Sheet-v0", {"kinematics": "finite"}, 1),
     ("finite sheet", "crawl_env/Sheet-v0", {"kinematics": "finite"}, 64),
+    ("sphere sheet", "crawl_env/Sheet-v0", {"kinematics": "finite", "substrate": "sphere"}, 1),
 ]
 CHILD = textwrap.dedent(
     """

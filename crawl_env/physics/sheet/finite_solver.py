@@ -34,7 +34,8 @@ internal forces (both translation invariant) and makes ``sum_i w_i(u_new) (u_new
 
 **Two models.** The same iteration steps the flat sheet (``sheet.hyper``) and the membrane
 on a surface (``sheet.membrane``, ``sheet.surface``), chosen by the flag of ``surface`` in
-``shared`` (below). On a surface the translation runs only along the chart directions that
+``shared`` (below): None for the flat sheet, which then compiles none of the membrane's
+kernels. On a surface the translation runs only along the chart directions that
 are isometries of the surface with a unit metric along them (``substrate.chart_translations``:
 both on the plane and the arc-length cylinder, the ridges' direction on a washboard, none on
 the sphere), and the friction field is evaluated at the start of each (sub)step
@@ -75,40 +76,45 @@ PARALLEL_MIN_BATCH = 4  # batches at least this large are spread over the CPU co
 CHORD, NEWTON, HALVINGS, FAILED = 0, 1, 2, 3
 
 
+# ``geo``, the first argument of the kernels below, is the membrane's scratch, or None for
+# the flat sheet: numba compiles a kernel for the types of its arguments and drops a branch
+# on ``geo is None`` before typing it, so the flat sheet compiles the flat kernels only.
+
+
 @numba.njit(cache=True)
-def _residual(model, u, u_old, inv_dt, r, w):
+def _residual(geo, model, u, u_old, inv_dt, r, w):
     """``R(u)`` of the model into ``r``, its weights into ``w``; False if inverted."""
-    mesh, material, bands, (membrane, chart, contact, geo, _) = model
-    if membrane:
-        return membrane_residual(mesh, material, bands, chart, contact, u, u_old, inv_dt, r, w, geo)
-    return residual(mesh, material, bands, u, u_old, inv_dt, r, w)
+    mesh, material, bands, (chart, contact, _) = model
+    if geo is None:
+        return residual(mesh, material, bands, u, u_old, inv_dt, r, w)
+    return membrane_residual(mesh, material, bands, chart, contact, u, u_old, inv_dt, r, w, geo)
 
 
 @numba.njit(cache=True)
-def _tangent(model, u, u_old, inv_dt, band, p):
-    mesh, material, bands, (membrane, chart, contact, geo, _) = model
-    if membrane:
-        membrane_tangent(mesh, material, bands, chart, contact, u, u_old, inv_dt, band, p, geo)
-    else:
+def _tangent(geo, model, u, u_old, inv_dt, band, p):
+    mesh, material, bands, (chart, contact, _) = model
+    if geo is None:
         tangent(mesh, material, bands, u, u_old, inv_dt, band, p)
+    else:
+        membrane_tangent(mesh, material, bands, chart, contact, u, u_old, inv_dt, band, p, geo)
 
 
 @numba.njit(cache=True)
-def _weights(model, u, w):
+def _weights(geo, model, u, w):
     """The friction weights of ``u`` into ``w``; False if an element is inverted."""
-    mesh, _, bands, (membrane, chart, contact, geo, _) = model
-    if membrane:
-        return membrane_weights(mesh, bands, chart, contact, u, w, geo)
-    return current_weights(mesh, bands[2], u, w)
+    mesh, _, bands, (chart, contact, _) = model
+    if geo is None:
+        return current_weights(mesh, bands[2], u, w)
+    return membrane_weights(mesh, bands, chart, contact, u, w, geo)
 
 
 @numba.njit(cache=True)
-def _translate_to_balance(model, u, u_old, w):
+def _translate_to_balance(geo, model, u, u_old, w):
     """Translate ``u`` along the model's symmetric directions so that ``sum_i w_i(u) d . (u_i
     - u_old_i) = 0``; False if inverted."""
-    if not _weights(model, u, w):
+    if not _weights(geo, model, u, w):
         return False
-    translate_to_balance(w, model[3][4], u_old, u)
+    translate_to_balance(w, model[3][2], u_old, u)
     return True
 
 
@@ -144,7 +150,7 @@ def _precondition(precond, friction, factor, factor_friction, r, work, shift, du
 
 
 @numba.njit(cache=True)
-def _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch):
+def _chord(geo, model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch):
     """Phase 1 from ``u = u_old``; returns the iterations, negative if it gave up.
 
     The plain chord update is ``f = -P^-1 R(u)``; from the second iteration on it is
@@ -156,13 +162,13 @@ def _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u,
     u[:] = u_old
     previous = np.inf
     for it in range(1, MAX_CHORD_ITER + 1):
-        if not _residual(model, u, u_old, 1.0 / dt, r, w):
+        if not _residual(geo, model, u, u_old, 1.0 / dt, r, w):
             return -it
         _precondition(precond, friction, factor, factor_friction, r, work, shift, du)
         norm = max_abs(du)
         if norm <= tol:
             u += du
-            return it if _translate_to_balance(model, u, u_old, w) else -it
+            return it if _translate_to_balance(geo, model, u, u_old, w) else -it
         if not norm < CHORD_MAX_RATE * previous:
             return -it
         if it == 1:  # no secant yet (and the history buffers hold no values)
@@ -185,15 +191,15 @@ def _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u,
 
 
 @numba.njit(cache=True)
-def _newton(model, u_old, dt, tol, p, u, scratch, band, pivots):
+def _newton(geo, model, u_old, dt, tol, p, u, scratch, band, pivots):
     """Phase 2 from ``u = u_old``; returns the iterations, negative if it failed."""
     r, w, du, trial = scratch[:4]
     u[:] = u_old
     for it in range(1, MAX_NEWTON_ITER + 1):
-        if not _residual(model, u, u_old, 1.0 / dt, r, w):
+        if not _residual(geo, model, u, u_old, 1.0 / dt, r, w):
             return -it
         band[:] = 0.0
-        _tangent(model, u, u_old, 1.0 / dt, band, p)
+        _tangent(geo, model, u, u_old, 1.0 / dt, band, p)
         if not lu_factor_band(band, p, pivots):
             return -it
         for i in range(du.shape[0]):
@@ -203,7 +209,7 @@ def _newton(model, u_old, dt, tol, p, u, scratch, band, pivots):
         for _ in range(MAX_LINE_HALVINGS):
             for i in range(u.shape[0]):
                 trial[i] = u[i] + scale * du[i]
-            if _weights(model, trial, w):
+            if _weights(geo, model, trial, w):
                 break
             scale *= 0.5
         else:
@@ -213,14 +219,14 @@ def _newton(model, u_old, dt, tol, p, u, scratch, band, pivots):
         if not np.isfinite(norm):
             return -it
         if norm <= tol:
-            return it if _translate_to_balance(model, u, u_old, w) else -it
+            return it if _translate_to_balance(geo, model, u, u_old, w) else -it
     return -MAX_NEWTON_ITER
 
 
 @numba.njit(cache=True)
-def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stats):
+def _step_sheet(geo, shared, bands, friction, factor, factor_friction, u_old, u, stats):
     """One sheet's step into ``u`` (``shared`` and one row of each array of
-    :func:`finite_step`)."""
+    :func:`finite_step`; ``geo`` the membrane's scratch, or None)."""
     n = u.shape[0]
     scratch = (
         np.empty(n),  # r
@@ -233,21 +239,14 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
         np.empty(n),  # step
     )
     mesh, material, precond, p, dt, tol, surface = shared
-    membrane, chart, field_spec, reference, directions = surface
-    n_geo = chart[3].shape[0]  # the membrane's nodes; none for the flat sheet
-    field = np.ones(n_geo)  # the friction field at the (sub)step's start
-    geo = (
-        np.empty((n_geo, 3)),
-        np.empty((n_geo, 3, 2)),
-        np.empty((n_geo, 3, 2, 2)),
-        np.empty((n_geo, 3)),
-    )
-    model = (mesh, material, bands, (membrane, chart, (field, reference), geo, directions))
+    _, chart, field_spec, reference, directions = surface
+    field = np.ones(chart[3].shape[0])  # the friction field at the (sub)step's start
+    model = (mesh, material, bands, (chart, (field, reference), directions))
     stats[:] = 0
-    varying = membrane and field_spec[0] != UNIFORM  # a uniform field stays at ones
-    if varying:
+    varying = False if geo is None else field_spec[0] != UNIFORM  # a uniform field stays 1
+    if geo is not None and varying:
         node_multipliers(field_spec, chart[3], chart[4], u_old, field)
-    its = _chord(model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch)
+    its = _chord(geo, model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch)
     stats[CHORD] = abs(its)
     if its > 0:
         return
@@ -258,9 +257,9 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
         stats[HALVINGS] = halvings
         start[:] = u_old
         for _ in range(2**halvings):
-            if varying:
+            if geo is not None and varying:
                 node_multipliers(field_spec, chart[3], chart[4], start, field)
-            its = _newton(model, start, h, tol, p, u, scratch, band, pivots)
+            its = _newton(geo, model, start, h, tol, p, u, scratch, band, pivots)
             stats[NEWTON] += abs(its)
             if its < 0:
                 break
@@ -272,18 +271,29 @@ def _step_sheet(shared, bands, friction, factor, factor_friction, u_old, u, stat
 
 
 @numba.njit(cache=True)
-def _step_row(shared, sheets, s):
+def _step_row(membrane, shared, sheets, s):
+    """Sheet ``s`` of the batch: the flat sheet's step (``membrane`` None: the membrane's
+    scratch and kernels never typed), or the membrane's with its scratch."""
     sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats = sheets
     bands = (sx[s], sy[s], omega[s])
-    _step_sheet(
-        shared, bands, friction[s], factors[s], factor_friction[s], u_old[s], u_new[s], stats[s]
-    )
+    row = (friction[s], factors[s], factor_friction[s], u_old[s], u_new[s], stats[s])
+    if membrane is None:
+        _step_sheet(None, shared, bands, *row)
+    else:
+        n_geo = shared[6][1][3].shape[0]  # the membrane's nodes
+        geo = (
+            np.empty((n_geo, 3)),
+            np.empty((n_geo, 3, 2)),
+            np.empty((n_geo, 3, 2, 2)),
+            np.empty((n_geo, 3)),
+        )
+        _step_sheet(geo, shared, bands, *row)
 
 
 @numba.njit(cache=True)
-def _serial(shared, sheets):
+def _serial(membrane, shared, sheets):
     for s in range(sheets[0].shape[0]):
-        _step_row(shared, sheets, s)
+        _step_row(membrane, shared, sheets, s)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -342,13 +352,13 @@ def _parallel(
         surface = (membrane, chart, field_spec, reference, directions)
         shared = (mesh, (lame_mu, lame_lambda), precond, p, dt, tol, surface)
         sheets = (sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats)
-        _step_row(shared, sheets, s)
+        _step_row(membrane, shared, sheets, s)
 
 
 def flat_surface(n_bands: int) -> tuple:
-    """The ``surface`` entry of ``shared`` for the flat sheet: no membrane, no field."""
+    """The ``surface`` entry of ``shared`` for the flat sheet: no membrane (None), no field."""
     chart = (0, np.zeros(5), np.zeros((0, 4)), np.zeros((0, 2)), np.zeros(2))
-    return False, chart, (0, np.zeros(4), np.zeros((0, 4))), False, AXES
+    return None, chart, (0, np.zeros(4), np.zeros((0, 4))), False, AXES
 
 
 def finite_step(shared: tuple, sheets: tuple) -> None:
@@ -358,10 +368,11 @@ def finite_step(shared: tuple, sheets: tuple) -> None:
     in ``sheet.hyper`` (or, on a surface, ``sheet.membrane``); ``precond`` the
     ``sheet.system.BandedSystem.precond`` of the chord iteration; ``p`` the dof
     half-bandwidth of the tangent; ``dt`` the step; ``tol = newton_tol * length``;
-    ``surface = (membrane, chart, field, reference, directions)``: whether the model is the
-    membrane, its ``chart`` and area flag ``reference`` as ``sheet.membrane`` takes them, the
-    friction ``field`` as ``(kind, params, table)``, and the ``(k, 2)`` orthonormal chart
-    directions of the final translation (``flat_surface()`` for the flat sheet).
+    ``surface = (membrane, chart, field, reference, directions)``: ``membrane`` True for the
+    membrane, None for the flat sheet (only the flat kernels are compiled for it), its
+    ``chart`` and area flag ``reference`` as ``sheet.membrane`` takes them, the friction
+    ``field`` as ``(kind, params, table)``, and the ``(k, 2)`` orthonormal chart directions
+    of the final translation (``flat_surface()`` for the flat sheet).
 
     ``sheets = (sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats)``,
     each with a leading ``batch`` axis: ``(batch, n_bands)`` the diagonal of ``F_c^-1``,
@@ -372,7 +383,7 @@ def finite_step(shared: tuple, sheets: tuple) -> None:
     spread over the CPU cores (each sheet is independent, so the result is the same).
     """
     if sheets[0].shape[0] < PARALLEL_MIN_BATCH:
-        _serial(shared, sheets)
+        _serial(shared[6][0], shared, sheets)
     else:
         mesh, material, precond, p, dt, tol, surface = shared
         membrane, chart, field, reference, directions = surface

@@ -13,7 +13,11 @@ Three paths, chosen once per call from the substrate (``pack``):
 
 A field is evaluated where each node is at the end of a stage (inside the implicit step),
 and multiplies the body's own per-node multipliers (lifting). ``pack`` turns a substrate
-into a ``Ground``: the path and the substrate as one float vector, the kernels' argument.
+into a ``Ground``: the path and the substrate as one float vector, the kernels' argument;
+on flat, uniform ground that vector is None. Numba compiles a kernel for the types of its
+arguments and drops a branch on ``ground is None`` before it types it, so a worm on flat
+ground compiles the flat kernels only (a third of the code, and of the cold start), and a
+worm on any other ground compiles every path.
 """
 
 from __future__ import annotations
@@ -53,7 +57,8 @@ FLAT, FIELD, SURFACE = range(3)
 
 
 class Ground(NamedTuple):
-    """A substrate packed for the kernels: its path and ``Substrate.kernel_array()``."""
+    """A substrate packed for the kernels: its path and ``Substrate.kernel_array()``, None
+    on flat, uniform ground (the ``FLAT`` path)."""
 
     path: int
     array: np.ndarray
@@ -65,7 +70,7 @@ def _path(substrate: Substrate) -> int:
     return FIELD if substrate.surface.is_flat else SURFACE
 
 
-FLAT_GROUND = Ground(FLAT, Substrate().kernel_array())
+FLAT_GROUND = Ground(FLAT, None)
 _PACKED: dict[int, tuple[object, Ground]] = {}  # by id, the object kept alive beside it
 
 
@@ -81,7 +86,7 @@ def pack(substrate=None) -> Ground:
     if entry is not None and entry[0] is substrate:
         return entry[1]
     value = as_substrate(substrate)
-    ground = Ground(_path(value), value.kernel_array())
+    ground = FLAT_GROUND if value.is_trivial else Ground(_path(value), value.kernel_array())
     if isinstance(substrate, (Substrate, str)) and len(_PACKED) < 1024:
         _PACKED[id(substrate)] = (substrate, ground)
     return ground
@@ -147,9 +152,9 @@ def flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
 @njit(cache=True, inline="always")
 def stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work,
                    gw):  # fmt: skip
-    """``flat_residual`` on the substrate's path (``ground``): on flat, uniform ground the flat
-    one itself; with a field, the flat one with the weights ``w_i m(x_i)``."""
-    if path == FLAT:
+    """``flat_residual`` on the substrate's path (``ground``): on flat, uniform ground (``ground``
+    None) the flat one itself; with a field, the flat one with the weights ``w_i m(x_i)``."""
+    if ground is None:
         return flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
     if path == FIELD:
         v = scratch_views(gw, xn.shape[0])
@@ -163,7 +168,7 @@ def stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu
 def stage_matrix(path, ground, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, work, gw):
     """The Newton matrix of ``stage_residual`` at the iterate it measured last."""
     disp, da, db, seg, chord = work[1], work[3], work[4], work[7], work[8]
-    if path == FLAT:
+    if ground is None:
         newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
     elif path == FIELD:
         v = scratch_views(gw, xn.shape[0])

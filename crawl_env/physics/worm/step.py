@@ -377,7 +377,7 @@ def _advance_one(
     ab = np.empty((2 * n_nodes, band_width(BAND, BAND)))
     piv = np.empty(2 * n_nodes, dtype=np.int64)
     xn = np.empty((n_nodes, 2))
-    if path == FLAT:
+    if ground is None:  # flat, uniform ground
         w_min = weights.min()
     else:  # the field where the worm starts
         v = scratch_views(gw, n_nodes)

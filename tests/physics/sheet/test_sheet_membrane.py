@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from crawl_env.physics.sheet.finite import FiniteSheet, build_sheet
-from crawl_env.physics.sheet.finite_solver import CHORD, NEWTON
+from crawl_env.physics.sheet.finite_solver import CHORD, NEWTON, _serial
 from crawl_env.physics.sheet.linear import SheetParams
 from crawl_env.physics.sheet.surface import SurfaceSheet
 from crawl_env.physics.substrate import (
@@ -247,6 +247,23 @@ def test_flat_uniform_ground_with_current_area_friction_keeps_the_flat_kernels()
         assert type(build_sheet(params)) is SurfaceSheet
         with pytest.raises(ValueError, match="build_sheet"):
             FiniteSheet(params)
+
+
+def test_the_flat_sheet_compiles_the_flat_kernels_only():
+    """The flat sheet passes ``membrane=None``: numba compiles the step for that type and
+    drops every branch on ``membrane is None`` / ``geo is None`` before typing it, so none
+    of the membrane's kernels is compiled for it (the cold start); the membrane passes
+    True."""
+    from numba import types
+
+    for params in (SheetParams(kinematics="finite"),
+                   SheetParams(kinematics="finite", substrate="sphere")):  # fmt: skip
+        sheet = build_sheet(params)
+        u = np.zeros((1, sheet.mesh.n_dofs))
+        sheet.step_batch(u, np.full((1, params.n_bands), 0.05), np.ones((1, params.n_bands)))
+    flags = {signature[0] for signature in _serial.signatures}
+    assert types.none in flags
+    assert any(isinstance(flag, types.Boolean) for flag in flags)
 
 
 def test_on_a_growing_sphere_the_steps_approach_the_flat_sheets_as_one_over_r_squared():

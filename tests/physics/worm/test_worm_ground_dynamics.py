@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from numba import types
 
 from crawl_env.physics.substrate import (
     Cylinder,
@@ -21,9 +22,9 @@ from crawl_env.physics.substrate import (
     Uniform,
     Washboard,
 )
-from crawl_env.physics.worm.ground import converged_trajectory, surface_force_terms
+from crawl_env.physics.worm.ground import FLAT, converged_trajectory, pack, surface_force_terms
 from crawl_env.physics.worm.placement import resting_positions
-from crawl_env.physics.worm.step import FAILED, WormParams, step
+from crawl_env.physics.worm.step import FAILED, WormParams, _advance_serial, step
 from crawl_env.physics.worm.wave import held_wave
 from tests.conftest import PAPER_GAIT
 
@@ -70,6 +71,22 @@ def test_flat_uniform_ground_in_any_spelling_is_the_flat_solver_bit_for_bit(spel
     lift = rng.uniform(0.1, 1, (2, params.n_nodes))
     alone = step(params, x, m, lift)[0]
     assert np.array_equal(step(params, x, m, lift, substrate=spelling)[0], alone)
+
+
+@pytest.mark.parametrize("spelling", SPELLINGS)
+def test_flat_uniform_ground_in_any_spelling_compiles_the_flat_kernels_only(spelling):
+    """Flat ground packs to ``ground=None``: numba compiles the kernels for that type and
+    drops every branch on ``ground is None`` before typing it, so no field or surface code
+    is compiled for a flat worm (the cold start); any other ground keeps its array."""
+    assert pack(spelling) == (FLAT, None)
+    params = WormParams(n_segments=4)
+    x = resting_positions(params)[None]
+    step(params, x, np.zeros((1, 3)), substrate=spelling)
+    ground_types = {signature[4] for signature in _advance_serial.signatures}
+    assert types.none in ground_types
+    step(params, x, np.zeros((1, 3)), substrate="washboard")
+    ground_types = {signature[4] for signature in _advance_serial.signatures}
+    assert any(isinstance(t, types.Array) for t in ground_types)
 
 
 # -- what symmetry keeps still, to round-off ---------------------------------------------
