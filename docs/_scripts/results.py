@@ -122,6 +122,9 @@ JOBS = (
         crawl("paper turning --friction paper", stdout="paper.md"))),
     Job("bench-worm-accuracy", "the worm solver against solve_ivp (~2 min)", (
         python("benchmarks/worm_accuracy.py", stdout="accuracy.txt"),)),
+    Job("bench-cold-start", "first steps on an empty numba cache (~8 min)", (
+        python("benchmarks/cold_start.py --out OUT/cold_start.csv", stdout="cold_start.txt",
+               files={"OUT/cold_start.csv": "cold_start.csv"}),)),
     Job("bench-wave-noise", "exploration noise against the wave mode's lag (~30 s)", (
         python("benchmarks/wave_noise.py", stdout="wave_noise.md"),)),
     Job("baseline-worm-wave", "the (omega, k) grid of the paper's wave (~1 min)", (
