@@ -13,21 +13,8 @@ import pytest
 from crawl_agents import train as train_module
 from crawl_agents.cli import main
 from crawl_agents.config import config_from_dict
-from crawl_agents.train import new_run_dir, train
-from tests.agents.helpers import TINY, new_run
-
-
-@pytest.fixture(scope="module")
-def trained(tmp_path_factory) -> Path:
-    """A finished TINY run (checkpoint/, checkpoint.prev/, TensorBoard logs, metrics)."""
-    run_dir = new_run(tmp_path_factory.mktemp("trained") / "run")
-    train(config_from_dict(TINY), run_dir, progress="none")
-    return run_dir
-
-
-@pytest.fixture
-def run_dir(trained, tmp_path) -> Path:
-    return Path(shutil.copytree(trained, tmp_path / "run"))
+from crawl_agents.train import new_run_dir
+from tests.agents.helpers import TINY
 
 
 def contents(directory: Path) -> dict[str, str]:

@@ -9,29 +9,14 @@ import builtins
 import errno
 import io
 import json
-import shutil
 from pathlib import Path
 
 import pytest
 
 from crawl_agents import optimum_cache
 from crawl_agents.cli import main
-from crawl_agents.config import config_from_dict
-from crawl_agents.train import train
-from tests.agents.helpers import OPTIMUM, TINY, new_run
+from tests.agents.helpers import OPTIMUM, TINY
 from tests.agents.test_cli import one_line_error
-
-
-@pytest.fixture(scope="module")
-def trained(tmp_path_factory) -> Path:
-    run_dir = new_run(tmp_path_factory.mktemp("trained") / "run")
-    train(config_from_dict(TINY), run_dir, progress="none")
-    return run_dir
-
-
-@pytest.fixture
-def run_dir(trained, tmp_path) -> Path:
-    return Path(shutil.copytree(trained, tmp_path / "run"))
 
 
 @pytest.mark.parametrize("name", ["baseline.json", "optimum.json"])

@@ -7,7 +7,6 @@ from __future__ import annotations
 import base64
 import json
 import pickle
-import shutil
 import zipfile
 from pathlib import Path
 
@@ -17,8 +16,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from crawl_agents import policies
 from crawl_agents.cli import main
 from crawl_agents.config import config_from_dict, make_env
-from crawl_agents.train import train
-from tests.agents.helpers import TINY, new_run
+from tests.agents.helpers import TINY
 
 
 class Planted:
@@ -29,18 +27,6 @@ class Planted:
 
     def __reduce__(self):
         return (open, (self.marker, "w"))
-
-
-@pytest.fixture(scope="module")
-def trained(tmp_path_factory) -> Path:
-    run_dir = new_run(tmp_path_factory.mktemp("trained") / "run")
-    train(config_from_dict(TINY), run_dir, progress="none")
-    return run_dir
-
-
-@pytest.fixture
-def run_dir(trained, tmp_path) -> Path:
-    return Path(shutil.copytree(trained, tmp_path / "run"))
 
 
 def rewrite_zip(path: Path, replace: dict[str, bytes]) -> None:
