@@ -6,7 +6,7 @@
 # two-band cycle on the same sphere (crawl baseline sheet-two-band with these env_kwargs).
 # 8 backward-Euler substeps per control step: a two-band cycle of period 12 steps moves the
 # sheet 3% less than with 32 substeps, one of period 4 steps 8% less (crawl eval --verify
-# refines 4x and asks for less than 5%). Not trained yet: no learned result exists.
+# refines 4x and asks for less than 5%). Seed 0's result: docs/results/agents.md.
 env_id: crawl_env/Sheet-v0
 env_kwargs:
   kinematics: finite

@@ -163,6 +163,7 @@ JOBS = (
                "--out OUT/runs --results OUT/agent_targets.json", stdout="agent_targets.md",
                files={"OUT/agent_targets.json": "agent_targets.json"}),
         *(evaluate(config) for config in SUBSTRATE_CONFIGS),
+        python("benchmarks/washboard_cycle.py 'OUT/runs/worm_washboard_ppo/*'", stdout="cycle.md"),
         crawl("train worm_ppo --out OUT/runs/worm_ppo --no-progress"),
         python("benchmarks/terrain_robustness.py --flat 'OUT/runs/worm_ppo/*' "
                "--terrain 'OUT/runs/worm_terrain_ppo/*' --out OUT/robustness.csv",
