@@ -100,8 +100,7 @@ class WormTerrainBody(WormBody):
     def info(self, index: int | None = None) -> dict:
         """The worm's diagnostics and ``terrain``: the family its ground was drawn from
         (``"flat"`` before its first reset)."""
-        families = self._families if index is None else self._families[index : index + 1]
-        terrain = families.copy() if index is None else str(families[0])
+        terrain = self._families.copy() if index is None else str(self._families[index])
         return {**super().info(index), "terrain": terrain}
 
     def observe(self, head: np.ndarray, tail: np.ndarray, rows: slice, moving: bool) -> None:
