@@ -61,7 +61,8 @@ def main() -> None:
     if not isinstance(surface, Washboard):
         raise SystemExit(f"{args.run} is not a run on a washboard (its surface: {surface!r})")
     env = make_env(cfg.env_id, cfg.env_kwargs)
-    actions = run_episode(model, obs_normalizer, env, args.seed)["actions"]
+    episode = run_episode(model, obs_normalizer, env, args.seed)
+    actions = episode["actions"]
     period, gap = period_of(actions)
     dt, length = env.unwrapped.params.dt, env.unwrapped.params.length
     cycle = actions[-period:]
@@ -75,10 +76,11 @@ def main() -> None:
     )
     print("| gait | speed over the last half (L/s) | advance per cycle (L) | in wavelengths |")
     print("|---|---:|---:|---:|")
-    for name, applied in (("the policy (closed loop)", actions),
-                          ("its cycle, tiled from the reset (open loop)", tiled)):  # fmt: skip
-        track = centroid_track(cfg, applied, args.seed) / length
-        speed = (track[-1] - track[half]) / ((len(applied) - half) * dt)
+    for name, track in (("the policy (closed loop)", episode["track"][:, 0]),
+                        ("its cycle, tiled from the reset (open loop)",
+                         centroid_track(cfg, tiled, args.seed))):  # fmt: skip
+        track = track / length
+        speed = (track[-1] - track[half]) / ((len(actions) - half) * dt)
         advance = track[-1] - track[-1 - period]
         print(f"| {name} | {speed:.4f} | {advance:.6f} | {advance / wavelength:.6f} |")
 
