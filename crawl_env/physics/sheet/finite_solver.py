@@ -243,7 +243,8 @@ def _step_sheet(geo, shared, bands, friction, factor, factor_friction, u_old, u,
     field = np.ones(chart[3].shape[0])  # the friction field at the (sub)step's start
     model = (mesh, material, bands, (chart, (field, reference), directions))
     stats[:] = 0
-    varying = False if geo is None else field_spec[0] != UNIFORM  # a uniform field stays 1
+    varying = field_spec[0] != UNIFORM  # a uniform field stays at ones
+    # ``geo is not None`` in the branch itself, so that the flat sheet compiles no field code
     if geo is not None and varying:
         node_multipliers(field_spec, chart[3], chart[4], u_old, field)
     its = _chord(geo, model, precond, friction, factor, factor_friction, u_old, dt, tol, u, scratch)
