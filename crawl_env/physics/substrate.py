@@ -47,6 +47,7 @@ import numpy as np
 from numba import njit
 
 from crawl_env.physics.checks import check_int, check_real
+from crawl_env.physics.kernels import REDUCTION_MAX, reduced_sin_cos, sin_cos
 
 # kinds of friction fields and of surfaces (the kernels' integer codes)
 UNIFORM, STRIPES, GRADIENT, PATCHES, TEXTURE, GRID = range(6)
@@ -107,27 +108,96 @@ def _exp_sum_of_bumps(table, qx, qy, out):
     out[0], out[1], out[2] = m, m * sx, m * sy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sum_of_modes(table, qx, qy):
-    """``(f, df/dx, df/dy, d2f/dx2, d2f/dxdy, d2f/dy2)`` of ``sum_j a_j cos(k_j . q + phi_j)``
-    (table rows ``kx, ky, phi, a``)."""
+    """``(f, f_x, f_y, f_xx, f_xy, f_yy, f_xxx, f_xxy, f_xyy, f_yyy)`` of ``sum_j a_j cos(k_j
+    . q + phi_j)`` (table rows ``kx, ky, phi, a``): one cosine and one sine a mode."""
     f, fx, fy, fxx, fxy, fyy = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    fxxx, fxxy, fxyy, fyyy = 0.0, 0.0, 0.0, 0.0
     for j in range(table.shape[0]):
         kx, ky, a = table[j, 0], table[j, 1], table[j, 3]
         phase = kx * qx + ky * qy + table[j, 2]
-        c, s = a * math.cos(phase), a * math.sin(phase)
+        sn, cs = sin_cos(phase)
+        c, s = a * cs, a * sn
         f += c
         fx -= s * kx
         fy -= s * ky
         fxx -= c * kx * kx
         fxy -= c * kx * ky
         fyy -= c * ky * ky
-    return f, fx, fy, fxx, fxy, fyy
+        fxxx += s * kx * kx * kx
+        fxxy += s * kx * kx * ky
+        fxyy += s * kx * ky * ky
+        fyyy += s * ky * ky * ky
+    return f, fx, fy, fxx, fxy, fyy, fxxx, fxxy, fxyy, fyyy
+
+
+@njit(cache=True)
+def sum_of_modes_many(table, q, out, order):
+    """``out[:, i] = _sum_of_modes(table, q_i)`` for every row of ``q: (n, 2)``, ``out: (10,
+    n)`` (``order = 1``: the first three rows only), the same values to the last bit: the
+    sines and cosines of a point's modes in one loop, which vectorises (the solver's texture
+    and terrain), then the sums, in the same order."""
+    n, n_modes = q.shape[0], table.shape[0]
+    columns = np.empty((6, n_modes))
+    for j in range(n_modes):
+        for d in range(4):
+            columns[d, j] = table[j, d]
+    kx, ky, phi, a, sn, cs = columns
+    for i in range(n):
+        qx, qy = q[i, 0], q[i, 1]
+        inside = True
+        for j in range(n_modes):
+            inside &= abs(kx[j] * qx + ky[j] * qy + phi[j]) <= REDUCTION_MAX
+        if inside:
+            for j in range(n_modes):
+                sn[j], cs[j] = reduced_sin_cos(kx[j] * qx + ky[j] * qy + phi[j])
+        else:
+            for j in range(n_modes):
+                sn[j], cs[j] = sin_cos(kx[j] * qx + ky[j] * qy + phi[j])
+        f, fx, fy, fxx, fxy, fyy = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        fxxx, fxxy, fxyy, fyyy = 0.0, 0.0, 0.0, 0.0
+        if order == 1:
+            for j in range(n_modes):
+                c, s = a[j] * cs[j], a[j] * sn[j]
+                f += c
+                fx -= s * kx[j]
+                fy -= s * ky[j]
+        else:
+            for j in range(n_modes):
+                c, s = a[j] * cs[j], a[j] * sn[j]
+                f += c
+                fx -= s * kx[j]
+                fy -= s * ky[j]
+                fxx -= c * kx[j] * kx[j]
+                fxy -= c * kx[j] * ky[j]
+                fyy -= c * ky[j] * ky[j]
+                fxxx += s * kx[j] * kx[j] * kx[j]
+                fxxy += s * kx[j] * kx[j] * ky[j]
+                fxyy += s * kx[j] * ky[j] * ky[j]
+                fyyy += s * ky[j] * ky[j] * ky[j]
+        out[0, i], out[1, i], out[2, i], out[3, i], out[4, i] = f, fx, fy, fxx, fxy
+        out[5, i], out[6, i], out[7, i], out[8, i], out[9, i] = fyy, fxxx, fxxy, fxyy, fyyy
+
+
+@njit(cache=True)
+def friction_many(kind, params, table, q, out, modes):
+    """``friction_at`` at every row of ``q: (n, 2)`` into ``out: (n, 3)``, the same values;
+    a texture's modes summed over all the points at once (``sum_of_modes_many``, scratch
+    ``modes: (10, n)``)."""
+    if kind == TEXTURE:
+        sum_of_modes_many(table, q, modes, 1)
+        for i in range(q.shape[0]):
+            m = math.exp(modes[0, i])
+            out[i, 0], out[i, 1], out[i, 2] = m, m * modes[1, i], m * modes[2, i]
+        return
+    for i in range(q.shape[0]):
+        friction_at(kind, params, table, q[i, 0], q[i, 1], out[i])
 
 
 @njit(cache=True)
 def _exp_sum_of_modes(table, qx, qy, out):
-    f, fx, fy, _, _, _ = _sum_of_modes(table, qx, qy)
+    f, fx, fy = _sum_of_modes(table, qx, qy)[:3]
     m = math.exp(f)
     out[0], out[1], out[2] = m, m * fx, m * fy
 
@@ -186,29 +256,33 @@ def surface_at(kind, params, table, qx, qy, X, J, H):
     if kind == CYLINDER or kind == SPHERE:
         _round_chart(kind, params, qx, qy, X, J, H)
         return
-    h, hx, hy, hxx, hxy, hyy = _height(kind, params, table, qx, qy)
+    h, hx, hy, hxx, hxy, hyy = _height(kind, params, table, qx, qy)[:6]
     X[2] = h
     J[2, 0], J[2, 1] = hx, hy
     H[2, 0, 0], H[2, 0, 1], H[2, 1, 0], H[2, 1, 1] = hxx, hxy, hxy, hyy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _height(kind, params, table, qx, qy):
-    """``(h, h_x, h_y, h_xx, h_xy, h_yy)`` of a height field."""
+    """``(h, h_x, h_y, h_xx, h_xy, h_yy, h_xxx, h_xxy, h_xyy, h_yyy)`` of a height field (the
+    normal's second derivatives need the third ones), in one pass of its trigonometry."""
     if kind == TERRAIN:
         return _sum_of_modes(table, qx, qy)
     a, k, ex, ey = params[0], params[1], params[2], params[3]
     theta = k * (ex * qx + ey * qy)
+    c, s = math.cos(theta), math.sin(theta)
     if kind == WASHBOARD:  # a sin(theta)
-        f, f1, f2 = a * math.sin(theta), a * math.cos(theta), -a * math.sin(theta)
+        f, f1, f2, f3 = a * s, a * c, -a * s, -a * c
     else:  # RATCHET: a atan2(r sin, 1 - r cos) / asin(r), the sum of r^n sin(n theta) / n
         r = params[4]
-        c, s = math.cos(theta), math.sin(theta)
         den = 1.0 - 2.0 * r * c + r * r
         scale = a / math.asin(r)
         f = scale * math.atan2(r * s, 1.0 - r * c)
         f1 = scale * (r * c - r * r) / den
         f2 = scale * (-r * s * den - (r * c - r * r) * 2.0 * r * s) / (den * den)
+        # f''' = scale r (r^2 - 1) ((1 + r^2) cos - 2 r (1 + sin^2)) / den^3
+        f3 = scale * r * (r * r - 1.0) * ((1.0 + r * r) * c - 2.0 * r * (1.0 + s * s)) / den**3
+    k3 = f3 * k * k * k
     return (
         f,
         f1 * k * ex,
@@ -216,6 +290,10 @@ def _height(kind, params, table, qx, qy):
         f2 * k * k * ex * ex,
         f2 * k * k * ex * ey,
         f2 * k * k * ey * ey,
+        k3 * ex * ex * ex,
+        k3 * ex * ex * ey,
+        k3 * ex * ey * ey,
+        k3 * ey * ey * ey,
     )
 
 
@@ -232,7 +310,7 @@ def chart_at(kind, params, table, qx, qy, X, J):
     if kind == PLANE:
         X[2], J[2, 0], J[2, 1] = 0.0, 0.0, 0.0
         return
-    h, hx, hy, _, _, _ = _height(kind, params, table, qx, qy)
+    h, hx, hy = _height(kind, params, table, qx, qy)[:3]
     X[2], J[2, 0], J[2, 1] = h, hx, hy
 
 
@@ -312,34 +390,6 @@ def _round_chart(kind, params, qx, qy, X, J, H):
 
 
 @njit(cache=True)
-def _height_third(kind, params, table, qx, qy):
-    """``(h_xxx, h_xxy, h_xyy, h_yyy)`` of a height field (the normal's second derivatives
-    need them)."""
-    if kind == TERRAIN:
-        fxxx, fxxy, fxyy, fyyy = 0.0, 0.0, 0.0, 0.0
-        for j in range(table.shape[0]):
-            kx, ky = table[j, 0], table[j, 1]
-            s = table[j, 3] * math.sin(kx * qx + ky * qy + table[j, 2])
-            fxxx += s * kx * kx * kx
-            fxxy += s * kx * kx * ky
-            fxyy += s * kx * ky * ky
-            fyyy += s * ky * ky * ky
-        return fxxx, fxxy, fxyy, fyyy
-    a, k, ex, ey = params[0], params[1], params[2], params[3]
-    theta = k * (ex * qx + ey * qy)
-    if kind == WASHBOARD:
-        f3 = -a * math.cos(theta)
-    else:  # RATCHET: f''' = scale r (r^2 - 1) ((1 + r^2) cos - 2 r (1 + sin^2)) / den^3
-        r = params[4]
-        c, s = math.cos(theta), math.sin(theta)
-        den = 1.0 - 2.0 * r * c + r * r
-        scale = a / math.asin(r)
-        f3 = scale * r * (r * r - 1.0) * ((1.0 + r * r) * c - 2.0 * r * (1.0 + s * s)) / den**3
-    k3 = f3 * k * k * k
-    return k3 * ex * ex * ex, k3 * ex * ex * ey, k3 * ex * ey * ey, k3 * ey * ey * ey
-
-
-@njit(cache=True)
 def normal_at(kind, params, table, qx, qy, X, J, H, order, n, dn, ddn):
     """The unit normal ``n: (3,)`` at ``q``, oriented as ``J_x x J_y`` (up; away from a
     round surface's centre), ``dn = dn/dq: (3, 2)`` and, if ``order >= 2``, ``ddn =
@@ -368,12 +418,13 @@ def normal_at(kind, params, table, qx, qy, X, J, H, order, n, dn, ddn):
                         ddn[a, b, g] = (H[a, b, g] - (ex * H[0, b, g] + ey * H[1, b, g])
                                         * axis[a]) / R  # fmt: skip
         return
-    _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn)
+    _height_normal(J, H, _height(kind, params, table, qx, qy)[6:], order, n, dn, ddn)
 
 
 @njit(cache=True, inline="always")
-def _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn):
-    """``normal_at`` of a height field: ``n = N / |N|``, ``N = (-h_x, -h_y, 1)``."""
+def _height_normal(J, H, third, order, n, dn, ddn):
+    """``normal_at`` of a height field: ``n = N / |N|``, ``N = (-h_x, -h_y, 1)``, from the
+    height's derivatives in ``J``, ``H`` and ``third = (h_xxx, h_xxy, h_xyy, h_yyy)``."""
     hx, hy, hxx, hxy, hyy = J[2, 0], J[2, 1], H[2, 0, 0], H[2, 0, 1], H[2, 1, 1]
     inv = 1.0 / math.sqrt(hx * hx + hy * hy + 1.0)
     n[0], n[1], n[2] = -hx * inv, -hy * inv, inv
@@ -393,7 +444,7 @@ def _height_normal(kind, params, table, qx, qy, J, H, order, n, dn, ddn):
     )
     if order < 2:
         return
-    hxxx, hxxy, hxyy, hyyy = _height_third(kind, params, table, qx, qy)
+    hxxx, hxxy, hxyy, hyyy = third
     for b in range(2):
         for g in range(2):
             # ddn_bg = [N_bg - n (n . N_bg + dn_g . N_b) - dn_g (n . N_b) - dn_b (n . N_g)]
@@ -432,8 +483,7 @@ def unpack(ground):
 
 @njit(cache=True)
 def _friction_many(kind, params, table, q, out):
-    for i in range(q.shape[0]):
-        friction_at(kind, params, table, q[i, 0], q[i, 1], out[i])
+    friction_many(kind, params, table, q, out, np.empty((10, q.shape[0])))
 
 
 @njit(cache=True)

@@ -69,7 +69,6 @@ from crawl_env.physics.worm.surface import (
     SEG_,
     W_,
     add_surface_friction,
-    scratch_views,
     surface_moment_vjp,
     surface_scratch,
 )
@@ -108,12 +107,11 @@ def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b
         moment_force_vjp(seg, chord, l0, mu, gm)
         add_friction(chord, mu, weights, mu_t, mu_n, lam_base)
     elif path == SURFACE:
-        v = scratch_views(gw, n_nodes)
-        surface_moment_vjp(v[J_], v[SEG_], v[CHORD_], v[N_], l0, mu, gm)
-        add_surface_friction(v[J_], v[CHORD_], v[M_], weights, mu_t, mu_n, mu, lam_base)
+        surface_moment_vjp(gw[J_], gw[SEG_], gw[CHORD_], gw[N_], l0, mu, gm)
+        add_surface_friction(gw[J_], gw[CHORD_], gw[M_], weights, mu_t, mu_n, mu, lam_base)
     elif path == FIELD:
         moment_force_vjp(seg, chord, l0, mu, gm)
-        add_friction(chord, mu, scratch_views(gw, n_nodes)[W_], mu_t, mu_n, lam_base)
+        add_friction(chord, mu, gw[W_], mu_t, mu_n, lam_base)
     for i in range(n_nodes):
         grad_m[i] += c * gm[i]
     for i in range(n_nodes):  # mu_i . dR_i/dw_i = disp_i . (K mu)_i / w_i, K symmetric

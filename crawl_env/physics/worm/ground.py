@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from crawl_env.physics.kernels import max_abs
-from crawl_env.physics.substrate import Substrate, as_substrate, friction_at, unpack
+from crawl_env.physics.substrate import Substrate, as_substrate, friction_many, unpack
 from crawl_env.physics.worm.banded import BAND, band_width, from_band
 from crawl_env.physics.worm.forces import (
     CHORD_COLS,
@@ -45,9 +45,9 @@ from crawl_env.physics.worm.surface import (
     GN_,
     J_,
     M_,
+    MODES_,
     W_,
     X_,
-    scratch_views,
     surface_residual,
     surface_scratch,
 )
@@ -93,12 +93,13 @@ def pack(substrate=None) -> Ground:
 
 
 @njit(cache=True)
-def field_weights(ground, q, weights, fric, out):
-    """``fric[i] = (m, dm/dx, dm/dy)`` of the field at ``q_i`` and ``out[i] = weights[i] m``,
-    ``q: (n_nodes, 2)``."""
+def field_weights(ground, q, weights, gw):
+    """``fric[i] = (m, dm/dx, dm/dy)`` of the field at ``q_i`` and ``w[i] = weights[i] m``,
+    ``q: (n_nodes, 2)``, into the scratch ``gw`` (``fric, w = gw[M_], gw[W_]``)."""
     fk, fp, ft, _, _, _ = unpack(ground)
+    fric, out = gw[M_], gw[W_]
+    friction_many(fk, fp, ft, q, fric, gw[MODES_])
     for i in range(q.shape[0]):
-        friction_at(fk, fp, ft, q[i, 0], q[i, 1], fric[i])
         out[i] = weights[i] * fric[i, 0]
 
 
@@ -157,9 +158,8 @@ def stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu
     if ground is None:
         return flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
     if path == FIELD:
-        v = scratch_views(gw, xn.shape[0])
-        field_weights(ground, xn, weights, v[M_], v[W_])
-        return flat_residual(xn, base, moments, v[W_], c, l0, k_s, k_b, mu_t, mu_n, work)
+        field_weights(ground, xn, weights, gw)
+        return flat_residual(xn, base, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, work)
     return surface_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground,
                             work[0], work[1], gw)  # fmt: skip
 
@@ -171,9 +171,8 @@ def stage_matrix(path, ground, xn, moments, weights, c, l0, k_s, k_b, mu_t, mu_n
     if ground is None:
         newton_matrix(seg, chord, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
     elif path == FIELD:
-        v = scratch_views(gw, xn.shape[0])
-        newton_matrix(seg, chord, disp, moments, v[W_], c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
-        add_field_blocks(chord, disp, weights, v[M_], mu_t, mu_n, ab)
+        newton_matrix(seg, chord, disp, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, ab, da, db)
+        add_field_blocks(chord, disp, weights, gw[M_], mu_t, mu_n, ab)
     else:
         surface_newton_matrix(xn, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground,
                               gw, ab)  # fmt: skip
@@ -219,9 +218,8 @@ def surface_force_terms(params, q, moments, substrate) -> dict:
     moments = np.asarray(moments, dtype=np.float64)
     residual = np.empty((n, 2))
     surface_residual(q, q, moments, np.ones(n), -1.0, *args, ground, residual, work[1], gw)
-    v = scratch_views(gw, n)
-    return {"X": v[X_].copy(), "F": v[F_].copy(), "g": v[GN_].copy(), "Q": residual,
-            "J": v[J_].copy(), "dn": v[DN_].copy()}  # fmt: skip
+    return {"X": gw[X_].copy(), "F": gw[F_].copy(), "g": gw[GN_].copy(), "Q": residual,
+            "J": gw[J_].copy(), "dn": gw[DN_].copy()}  # fmt: skip
 
 
 def chart_velocity(params, q, moments, weights, substrate=None) -> np.ndarray:

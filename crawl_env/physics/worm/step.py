@@ -91,7 +91,7 @@ from crawl_env.physics.worm.ground import (
     stage_residual,
     stage_scratch,
 )
-from crawl_env.physics.worm.surface import M_, W_, scratch_views, surface_scratch
+from crawl_env.physics.worm.surface import W_, surface_scratch
 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
@@ -380,9 +380,8 @@ def _advance_one(
     if ground is None:  # flat, uniform ground
         w_min = weights.min()
     else:  # the field where the worm starts
-        v = scratch_views(gw, n_nodes)
-        field_weights(ground, x, weights, v[M_], v[W_])
-        w_min = v[W_].min()
+        field_weights(ground, x, weights, gw)
+        w_min = gw[W_].min()
     prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
     budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one

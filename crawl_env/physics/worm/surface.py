@@ -48,11 +48,14 @@ from crawl_env.physics.substrate import (
     CYLINDER,
     PLANE,
     SPHERE,
+    TERRAIN,
     UNIFORM,
     _height,
     _height_normal,
-    friction_at,
+    _round_chart,
+    friction_many,
     normal_at,
+    sum_of_modes_many,
     surface_at,
     unpack,
 )
@@ -66,28 +69,26 @@ from crawl_env.physics.worm.forces import (
 
 SEG3_COLS = 7  # a segment: dx, dy, dz, s (blended length), g (ds/dd = g d), tau, 1/s^2
 CHORD3_COLS = 9  # a node: t (3, unit, tangent), s and g of the projected chord, d.n, d (3)
-# the per-worm scratch of ``surface_scratch``, by position in ``scratch_views``
-X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_, JOINT_, LEFT_, W_, VEC_, MAT_ = range(16)
-# floats per node of X, J, H, n, dn, ddn, the field, the chord, F, g, the weights; a segment's
-NODE_FLOATS, SEG_FLOATS = 3 + 6 + 12 + 3 + 6 + 12 + 3 + CHORD3_COLS + 3 + 3 + 1, SEG3_COLS
+# the per-worm scratch of ``surface_scratch``, by position in its tuple
+X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_ = range(11)
+JOINT_, LEFT_, W_, VEC_, MAT_, T_, MODES_ = range(11, 18)
+# floats per node of X, J, H, n, dn, ddn, the field, the chord, F, g, the weights, a height's
+# third derivatives, a sum of modes; a segment's
+NODE_FLOATS, SEG_FLOATS = 3 + 6 + 12 + 3 + 6 + 12 + 3 + CHORD3_COLS + 3 + 3 + 1 + 4 + 10, SEG3_COLS
 FIXED_FLOATS = 4 * 27 + 18 + 24 + 45  # the Newton matrix's joint scratch
 
 
 @njit(cache=True)
 def surface_scratch(n_nodes):
-    """One buffer for everything a surface step measures (``scratch_views``); ``n_nodes =
-    0`` gives an empty one (flat, uniform ground)."""
-    if n_nodes == 0:
-        return np.empty(0)
-    return np.empty(NODE_FLOATS * n_nodes + SEG_FLOATS * (n_nodes - 1) + FIXED_FLOATS)
-
-
-@njit(cache=True, inline="always")
-def scratch_views(gw, n):
-    """The views of ``surface_scratch(n)``, indexed by the constants above: ``X, J, H``, the
-    normal and its two derivatives, the field's ``(m, dm/dx, dm/dy)``, the segments and
-    chords, the 3-D forces ``F``, the normal gradient ``g``, the Newton matrix's joint
-    scratch, the nodes' weights times the field (``ground.FIELD``), more joint scratch."""
+    """Everything a surface step measures, as the arrays that the constants above index
+    (``X, J, H``, the normal and its two derivatives, the field's ``(m, dm/dx, dm/dy)``, the
+    segments and chords, the 3-D forces ``F``, the normal gradient ``g``, the Newton
+    matrix's joint scratch, the nodes' weights times the field (``ground.FIELD``), more
+    joint scratch, a height field's third derivatives, the sums of modes of a texture or a
+    terrain at every node): views of one buffer, made once per control interval. ``n_nodes = 0``
+    gives empty ones (flat, uniform ground)."""
+    n = n_nodes
+    gw = np.empty(NODE_FLOATS * n + SEG_FLOATS * max(n - 1, 0) + FIXED_FLOATS)
     o = 0
     X = gw[o : o + 3 * n].reshape((n, 3))
     o += 3 * n
@@ -103,8 +104,9 @@ def scratch_views(gw, n):
     o += 12 * n
     fric = gw[o : o + 3 * n].reshape((n, 3))
     o += 3 * n
-    seg = gw[o : o + SEG3_COLS * (n - 1)].reshape((n - 1, SEG3_COLS))
-    o += SEG3_COLS * (n - 1)
+    ns = max(n - 1, 0)
+    seg = gw[o : o + SEG3_COLS * ns].reshape((ns, SEG3_COLS))
+    o += SEG3_COLS * ns
     chord = gw[o : o + CHORD3_COLS * n].reshape((n, CHORD3_COLS))
     o += CHORD3_COLS * n
     F = gw[o : o + 3 * n].reshape((n, 3))
@@ -117,26 +119,47 @@ def scratch_views(gw, n):
     o += 126 + n
     vec = gw[o : o + 24].reshape((8, 3))
     mat = gw[o + 24 : o + 69].reshape((5, 3, 3))
-    return (X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, joint, left, weights, vec, mat)
+    o += 69
+    third = gw[o : o + 4 * n].reshape((n, 4))
+    o += 4 * n
+    modes = gw[o : o + 10 * n].reshape((10, n))
+    return (X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, joint, left, weights, vec, mat,
+            third, modes)  # fmt: skip
 
 
 @njit(cache=True)
 def node_frames(q, ground, gw, order):
     """The chart and its normal at every node of ``q: (n_nodes, 2)`` into ``gw`` (``order =
     2``: with the normal's second derivatives); a height field's without the generic
-    kernels' array writes (the solver's hottest loop)."""
+    kernels' array writes (the solver's hottest loop), its third derivatives kept for the
+    normal's second ones (``surface_matrix``)."""
     _, _, _, sk, sp, st = unpack(ground)
-    v = scratch_views(gw, q.shape[0])
-    X, J, H, nrm, dn, ddn = v[X_], v[J_], v[H_], v[N_], v[DN_], v[DDN_]
-    if sk == PLANE or sk == CYLINDER or sk == SPHERE:
+    X, J, H, nrm, dn, ddn = gw[X_], gw[J_], gw[H_], gw[N_], gw[DN_], gw[DDN_]
+    third = gw[T_]
+    if sk == CYLINDER or sk == SPHERE:
+        for i in range(q.shape[0]):
+            _round_chart(sk, sp, q[i, 0], q[i, 1], X[i], J[i], H[i])
+            _round_normal(sp, sk == CYLINDER, X[i], J[i], nrm[i], dn[i])
+        if order >= 2:
+            round_normal_second(sp, sk == CYLINDER, H, ddn)
+        return
+    if sk == PLANE:
         for i in range(q.shape[0]):
             qx, qy = q[i, 0], q[i, 1]
             surface_at(sk, sp, st, qx, qy, X[i], J[i], H[i])
             normal_at(sk, sp, st, qx, qy, X[i], J[i], H[i], order, nrm[i], dn[i], ddn[i])
         return
+    modes = gw[MODES_]
+    if sk == TERRAIN:
+        sum_of_modes_many(st, q, modes, 3)
     for i in range(q.shape[0]):
         qx, qy = q[i, 0], q[i, 1]
-        h, hx, hy, hxx, hxy, hyy = _height(sk, sp, st, qx, qy)
+        if sk == TERRAIN:
+            h, hx, hy, hxx, hxy, hyy = modes[0, i], modes[1, i], modes[2, i], modes[3, i], \
+                modes[4, i], modes[5, i]  # fmt: skip
+            hxxx, hxxy, hxyy, hyyy = modes[6, i], modes[7, i], modes[8, i], modes[9, i]
+        else:
+            h, hx, hy, hxx, hxy, hyy, hxxx, hxxy, hxyy, hyyy = _height(sk, sp, st, qx, qy)
         X[i, 0], X[i, 1], X[i, 2] = qx, qy, h
         J[i, 0, 0], J[i, 0, 1], J[i, 1, 0], J[i, 1, 1], J[i, 2, 0], J[i, 2, 1] = (
             1.0, 0.0, 0.0, 1.0, hx, hy,
@@ -146,7 +169,35 @@ def node_frames(q, ground, gw, order):
                 H[i, 0, b, g] = 0.0
                 H[i, 1, b, g] = 0.0
         H[i, 2, 0, 0], H[i, 2, 0, 1], H[i, 2, 1, 0], H[i, 2, 1, 1] = hxx, hxy, hxy, hyy
-        _height_normal(sk, sp, st, qx, qy, J[i], H[i], order, nrm[i], dn[i], ddn[i])
+        third[i, 0], third[i, 1], third[i, 2], third[i, 3] = hxxx, hxxy, hxyy, hyyy
+        _height_normal(J[i], H[i], (hxxx, hxxy, hxyy, hyyy), order, nrm[i], dn[i], ddn[i])
+
+
+@njit(cache=True, inline="always")
+def _round_normal(params, cylinder, X, J, n, dn):
+    """``normal_at``'s ``n`` and ``dn`` on the cylinder (``cylinder``) or the sphere: ``n = (X
+    - C) / R``, ``C`` the centre (the nearest point of the axis), ``dn = dX_perp / R``."""
+    R = params[0]
+    ex, ey = (params[1], params[2]) if cylinder else (0.0, 0.0)
+    along = ex * X[0] + ey * X[1]
+    n[0], n[1], n[2] = (X[0] - along * ex) / R, (X[1] - along * ey) / R, X[2] / R + 1.0
+    for b in range(2):
+        jb = ex * J[0, b] + ey * J[1, b]
+        dn[0, b], dn[1, b], dn[2, b] = (J[0, b] - jb * ex) / R, (J[1, b] - jb * ey) / R, J[2, b] / R
+
+
+@njit(cache=True)
+def round_normal_second(params, cylinder, H, ddn):
+    """``ddn = d^2 n/dq^2 = H_perp / R`` at every node on the cylinder or the sphere."""
+    R = params[0]
+    ex, ey = (params[1], params[2]) if cylinder else (0.0, 0.0)
+    for i in range(H.shape[0]):
+        for b in range(2):
+            for g in range(2):
+                hb = ex * H[i, 0, b, g] + ey * H[i, 1, b, g]
+                ddn[i, 0, b, g] = (H[i, 0, b, g] - hb * ex) / R
+                ddn[i, 1, b, g] = (H[i, 1, b, g] - hb * ey) / R
+                ddn[i, 2, b, g] = H[i, 2, b, g] / R
 
 
 @njit(cache=True)
@@ -155,14 +206,13 @@ def measure_surface(q, l0, ground, gw):
     tangent-plane chords of ``q: (n_nodes, 2)`` into ``gw``."""
     fk, fp, ft, _, _, _ = unpack(ground)
     n_nodes = q.shape[0]
-    v = scratch_views(gw, n_nodes)
-    X, nrm, fric, seg, chord = v[X_], v[N_], v[M_], v[SEG_], v[CHORD_]
+    X, nrm, fric, seg, chord = gw[X_], gw[N_], gw[M_], gw[SEG_], gw[CHORD_]
     node_frames(q, ground, gw, 1)
-    for i in range(n_nodes):
-        if fk == UNIFORM:
+    if fk == UNIFORM:
+        for i in range(n_nodes):
             fric[i, 0], fric[i, 1], fric[i, 2] = 1.0, 0.0, 0.0
-        else:
-            friction_at(fk, fp, ft, q[i, 0], q[i, 1], fric[i])
+    else:
+        friction_many(fk, fp, ft, q, fric, gw[MODES_])
     seg_min = SEGMENT_MIN * l0
     for j in range(n_nodes - 1):
         sq = 0.0
@@ -262,9 +312,8 @@ def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, gro
     """Measure ``q`` into ``gw`` and set ``res = K(q)(q - base) - c Q(q)``, ``disp = q -
     base``; returns ``max |res|``."""
     measure_surface(q, l0, ground, gw)
-    v = scratch_views(gw, q.shape[0])
-    J, dn, F, gn = v[J_], v[DN_], v[F_], v[GN_]
-    surface_forces(v[SEG_], v[CHORD_], v[N_], moments, l0, k_s, k_b, F, gn)
+    J, dn, F, gn = gw[J_], gw[DN_], gw[F_], gw[GN_]
+    surface_forces(gw[SEG_], gw[CHORD_], gw[N_], moments, l0, k_s, k_b, F, gn)
     for i in range(q.shape[0]):
         for b in range(2):
             disp[i, b] = q[i, b] - base[i, b]
@@ -272,7 +321,7 @@ def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, gro
             for a in range(3):
                 generalised += J[i, a, b] * F[i, a] - dn[i, a, b] * gn[i, a]
             res[i, b] = -c * generalised
-    add_surface_friction(J, v[CHORD_], v[M_], weights, mu_t, mu_n, disp, res)
+    add_surface_friction(J, gw[CHORD_], gw[M_], weights, mu_t, mu_n, disp, res)
     return max_abs(res.ravel())
 
 

@@ -44,9 +44,10 @@ from crawl_env.physics.worm.surface import (
     MAT_,
     N_,
     SEG_,
+    T_,
     VEC_,
     X_,
-    scratch_views,
+    round_normal_second,
 )
 
 
@@ -57,20 +58,20 @@ def surface_newton_matrix(q, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n
     band storage, overwritten), at the ``q`` that ``surface_residual`` measured last into
     ``gw`` (its forces ``F, g`` are reused; the normals' second derivatives are added)."""
     n_nodes = q.shape[0]
-    v = scratch_views(gw, n_nodes)
-    J, H, nrm, dn, ddn, seg, chord = v[J_], v[H_], v[N_], v[DN_], v[DDN_], v[SEG_], v[CHORD_]
-    _complete_normals(q, ground, v[X_], J, H, nrm, dn, ddn)
+    J, H, nrm, dn, ddn = gw[J_], gw[H_], gw[N_], gw[DN_], gw[DDN_]
+    seg, chord = gw[SEG_], gw[CHORD_]
+    _complete_normals(q, ground, gw[X_], J, H, gw[T_], nrm, dn, ddn)
     ab[:] = 0.0
-    _friction_blocks(J, H, dn, v[M_], chord, disp, weights, mu_t, mu_n, ab)
+    _friction_blocks(J, H, dn, gw[M_], chord, disp, weights, mu_t, mu_n, ab)
     _stretch_blocks(J, seg, l0, k_s, -c, ab)
-    D, L, vec, mat = v[JOINT_], v[LEFT_], v[VEC_], v[MAT_]
+    D, L, vec, mat = gw[JOINT_], gw[LEFT_], gw[VEC_], gw[MAT_]
     l_min = LEVER_MIN * l0
     for i in range(1, n_nodes - 1):
         _bending_hessian3(seg, nrm, i, k_b, D, vec)
         if moments[i] != 0.0:
             _moment_jacobian3(seg, chord, nrm, i, moments[i], l_min, D, vec, mat)
         _scatter_joint(J, dn, i, -c, D, L, ab)
-    F, gn = v[F_], v[GN_]
+    F, gn = gw[F_], gw[GN_]
     for i in range(n_nodes):  # the chart's curvature: H . F - ddn . g
         s00, s01, s11 = 0.0, 0.0, 0.0
         for a in range(3):
@@ -81,15 +82,19 @@ def surface_newton_matrix(q, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n
 
 
 @njit(cache=True)
-def _complete_normals(q, ground, X, J, H, nrm, dn, ddn):
-    """The normals' second derivatives at the nodes ``surface_residual`` measured."""
+def _complete_normals(q, ground, X, J, H, third, nrm, dn, ddn):
+    """The normals' second derivatives at the nodes ``surface_residual`` measured (a height
+    field's from the third derivatives it kept)."""
     _, _, _, sk, sp, st = unpack(ground)
-    height = not (sk == PLANE or sk == CYLINDER or sk == SPHERE)
+    if sk == CYLINDER or sk == SPHERE:
+        round_normal_second(sp, sk == CYLINDER, H, ddn)
+        return
     for i in range(q.shape[0]):
-        if height:
-            _height_normal(sk, sp, st, q[i, 0], q[i, 1], J[i], H[i], 2, nrm[i], dn[i], ddn[i])
-        else:
+        if sk == PLANE:
             normal_at(sk, sp, st, q[i, 0], q[i, 1], X[i], J[i], H[i], 2, nrm[i], dn[i], ddn[i])
+        else:
+            t = (third[i, 0], third[i, 1], third[i, 2], third[i, 3])
+            _height_normal(J[i], H[i], t, 2, nrm[i], dn[i], ddn[i])
 
 
 @njit(cache=True, inline="always")
