@@ -5,14 +5,14 @@
 The paper's gait (``M_i = sin(2 pi t - 2 pi s_i)``, ``mu_n = 10 mu_t``) on the default worm,
 from the substrate's stress-free reset, through ``physics.worm.advance`` (the envs' hot
 path): flat ground, each friction field on the plane, each surface with uniform friction;
-a single worm and a batch of 16 (the batched kernel on the threads numba is given); and
-the cost of one stage residual and one Newton matrix of a single worm at a bent state, in
-compiled loops (``residual_us``, ``matrix_us``: where a step's time goes). Each
-configuration is timed in each of ``--rounds`` rounds, interleaved, by the process's CPU
-time (on a shared machine the wall clock counts the other jobs; on one thread the two
-agree on a quiet one), and the best round is kept; the load is printed. ``ratio`` is the
-substrate's steps per second over flat ground's at the same batch size, in the same run;
-the goal is at least 0.5.
+a single worm and a batch of 16 (the batched kernel on the threads numba is given); the
+Newton iterations and Newton matrices (factorisations) of a worm-step; and the cost of one
+stage residual and one Newton matrix of a single worm at a bent state, in compiled loops
+(``residual_us``, ``matrix_us``: where a step's time goes). Each configuration is timed in
+each of ``--rounds`` rounds, interleaved, by the process's CPU time (on a shared machine
+the wall clock counts the other jobs; on one thread the two agree on a quiet one), and the
+best round is kept; the load is printed. ``ratio`` is the substrate's steps per second
+over flat ground's at the same batch size, in the same run; the goal is at least 0.5.
 """
 
 from __future__ import annotations
@@ -42,7 +42,14 @@ from crawl_env.physics.substrate import (
 from crawl_env.physics.worm.banded import BAND, band_width
 from crawl_env.physics.worm.ground import FLAT, pack, stage_matrix, stage_residual, stage_scratch
 from crawl_env.physics.worm.placement import resting_positions
-from crawl_env.physics.worm.step import N_STATS, WormParams, advance, pad_moments
+from crawl_env.physics.worm.step import (
+    FACTORIZATIONS,
+    ITERATIONS,
+    N_STATS,
+    WormParams,
+    advance,
+    pad_moments,
+)
 from crawl_env.physics.worm.surface import surface_scratch
 from crawl_env.physics.worm.wave import held_wave
 
@@ -63,7 +70,8 @@ BATCHES = (1, 16)
 
 
 def timed_run(params: WormParams, substrate: Substrate, batch: int, steps: int) -> tuple:
-    """CPU seconds per control step of ``batch`` worms and Newton iterations per worm-step."""
+    """CPU seconds per control step of ``batch`` worms, and Newton iterations and Newton
+    matrices built (factorised) per worm-step."""
     x = np.repeat(resting_positions(params, substrate)[None], batch, axis=0)
     out, stats = np.empty_like(x), np.zeros((batch, N_STATS), dtype=np.int64)
     friction = np.ones((batch, params.n_nodes))
@@ -72,13 +80,15 @@ def timed_run(params: WormParams, substrate: Substrate, batch: int, steps: int) 
                            params.n_nodes) for k in range(steps)]  # fmt: skip
     ground = pack(substrate)  # as a body holds it
     advance(params, x, moments[0], friction, out, stats, ground)  # compiled
-    iterations = 0
+    iterations = factorizations = 0
     start = time.process_time()
     for m in moments:
         advance(params, x, m, friction, out, stats, ground)
         x, out = out, x
-        iterations += int(stats[:, 0].sum())
-    return (time.process_time() - start) / steps, iterations / (steps * batch)
+        iterations += int(stats[:, ITERATIONS].sum())
+        factorizations += int(stats[:, FACTORIZATIONS].sum())
+    seconds = (time.process_time() - start) / steps
+    return seconds, iterations / (steps * batch), factorizations / (steps * batch)
 
 
 @njit(cache=True)
@@ -136,9 +146,8 @@ def main(argv: list[str] | None = None) -> None:
     for _ in range(args.rounds):
         for name, substrate in SUBSTRATES.items():
             for batch in BATCHES:
-                seconds, iterations = timed_run(params, substrate, batch, args.steps)
-                old = best.get((name, batch), (np.inf, 0.0))
-                best[(name, batch)] = min(old, (seconds, iterations))
+                run = timed_run(params, substrate, batch, args.steps)
+                best[(name, batch)] = min(best.get((name, batch), (np.inf,)), run)
             costs = piece_costs(params, substrate)
             pieces[name] = tuple(map(min, zip(pieces.get(name, costs), costs, strict=True)))
     load = os.getloadavg()
@@ -149,13 +158,14 @@ def main(argv: list[str] | None = None) -> None:
     for batch in BATCHES:
         flat = best[("flat", batch)][0]
         for name in SUBSTRATES:
-            seconds, iterations = best[(name, batch)]
+            seconds, iterations, factorizations = best[(name, batch)]
             rows.append(
                 {
                     "substrate": name,
                     "batch": batch,
                     "worm_steps_per_s": round(batch / seconds),
                     "newton_iterations_per_step": round(iterations, 1),
+                    "newton_matrices_per_step": round(factorizations, 1),
                     "ratio_to_flat": round(flat / seconds, 2),
                     "residual_us": round(pieces[name][0], 2),
                     "matrix_us": round(pieces[name][1], 2),
@@ -163,12 +173,13 @@ def main(argv: list[str] | None = None) -> None:
                 }
             )
     print()
-    print("| substrate | batch | worm-steps/s | Newton iterations/step | ratio to flat | "
-          "residual (us) | Newton matrix (us) |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|---:|")
+    print("| substrate | batch | worm-steps/s | Newton iterations/step | Newton matrices/step | "
+          "ratio to flat | residual (us) | Newton matrix (us) |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         print(f"| {r['substrate']} | {r['batch']} | {r['worm_steps_per_s']:,} | "
-              f"{r['newton_iterations_per_step']} | {r['ratio_to_flat']:.2f} | "
+              f"{r['newton_iterations_per_step']} | {r['newton_matrices_per_step']} | "
+              f"{r['ratio_to_flat']:.2f} | "
               f"{r['residual_us']} | {r['matrix_us']} |")  # fmt: skip
     if args.csv is not None:
         with open(args.csv, "w", newline="") as stream:
