@@ -70,9 +70,9 @@ def friction_at(kind, params, table, qx, qy, out):
         out[0], out[1], out[2] = 1.0, 0.0, 0.0
     elif kind == STRIPES:  # 1 + c sin(2 pi s / period), s along (cos a, sin a)
         k, c, ex, ey = 2.0 * np.pi / params[0], params[1], params[2], params[3]
-        phase = k * (ex * qx + ey * qy)
-        out[0] = 1.0 + c * np.sin(phase)
-        slope = c * k * np.cos(phase)
+        sn, cs = sin_cos(k * (ex * qx + ey * qy))
+        out[0] = 1.0 + c * sn
+        slope = c * k * cs
         out[1], out[2] = slope * ex, slope * ey
     elif kind == GRADIENT:  # floor + eps softplus((1 + g s - floor) / eps): 1 + g s above
         g, ex, ey, floor = params[0], params[1], params[2], params[3]
@@ -270,7 +270,7 @@ def _height(kind, params, table, qx, qy):
         return _sum_of_modes(table, qx, qy)
     a, k, ex, ey = params[0], params[1], params[2], params[3]
     theta = k * (ex * qx + ey * qy)
-    c, s = math.cos(theta), math.sin(theta)
+    s, c = sin_cos(theta)
     if kind == WASHBOARD:  # a sin(theta)
         f, f1, f2, f3 = a * s, a * c, -a * s, -a * c
     else:  # RATCHET: a atan2(r sin, 1 - r cos) / asin(r), the sum of r^n sin(n theta) / n
@@ -323,7 +323,7 @@ def _round_chart_first_order(kind, params, qx, qy, X, J):
         ex, ey = params[1], params[2]
         along, around = ex * qx + ey * qy, -ey * qx + ex * qy
         phi = around / R
-        c, s = math.cos(phi), math.sin(phi)
+        s, c = sin_cos(phi)
         # X = along e + R sin(phi) e_perp + (R cos(phi) - R) z, e_perp = (-ey, ex)
         X[0], X[1], X[2] = along * ex - R * s * ey, along * ey + R * s * ex, R * (c - 1.0)
         # d/d(around) of (R s e_perp + R (c - 1) z) = c e_perp - s z; d(around)/dq = e_perp
@@ -351,7 +351,7 @@ def _round_chart(kind, params, qx, qy, X, J, H):
         ex, ey = params[1], params[2]
         along, around = ex * qx + ey * qy, -ey * qx + ex * qy
         phi = around / R
-        c, s = math.cos(phi), math.sin(phi)
+        s, c = sin_cos(phi)
         # X = along e + R sin(phi) e_perp + (R cos(phi) - R) z, e_perp = (-ey, ex)
         X[0], X[1], X[2] = along * ex - R * s * ey, along * ey + R * s * ex, R * (c - 1.0)
         # d/d(around) of (R s e_perp + R (c - 1) z) = c e_perp - s z; d2 = -(s e_perp + c z) / R

@@ -62,15 +62,17 @@ def surface_newton_matrix(q, disp, moments, weights, c, l0, k_s, k_b, mu_t, mu_n
     seg, chord = gw[SEG_], gw[CHORD_]
     _complete_normals(q, ground, gw[X_], J, H, gw[T_], nrm, dn, ddn)
     ab[:] = 0.0
-    _friction_blocks(J, H, dn, gw[M_], chord, disp, weights, mu_t, mu_n, ab)
-    _stretch_blocks(J, seg, l0, k_s, -c, ab)
+    sk = unpack(ground)[3]
+    height = not (sk == PLANE or sk == CYLINDER or sk == SPHERE)  # J = [I; grad h]
+    _friction_blocks(J, H, dn, gw[M_], chord, disp, weights, mu_t, mu_n, height, ab)
+    _stretch_blocks(J, seg, l0, k_s, -c, height, ab)
     D, L, vec, mat = gw[JOINT_], gw[LEFT_], gw[VEC_], gw[MAT_]
     l_min = LEVER_MIN * l0
     for i in range(1, n_nodes - 1):
         _bending_hessian3(seg, nrm, i, k_b, D, vec)
         if moments[i] != 0.0:
             _moment_jacobian3(seg, chord, nrm, i, moments[i], l_min, D, vec, mat)
-        _scatter_joint(J, dn, i, -c, D, L, ab)
+        _scatter_joint(J, dn, i, -c, D, L, height, ab)
     F, gn = gw[F_], gw[GN_]
     for i in range(n_nodes):  # the chart's curvature: H . F - ddn . g
         s00, s01, s11 = 0.0, 0.0, 0.0
@@ -98,13 +100,16 @@ def _complete_normals(q, ground, X, J, H, third, nrm, dn, ddn):
 
 
 @njit(cache=True, inline="always")
-def _dot_column(J, i, b, v0, v1, v2):
-    """``J_i[:, b] . v``."""
+def _dot_column(J, i, b, v0, v1, v2, height):
+    """``J_i[:, b] . v``; on a height field (``height``) ``J_i = [I; grad h]``, whose fixed
+    entries it skips (the same value)."""
+    if height:
+        return (v0 if b == 0 else v1) + J[i, 2, b] * v2
     return J[i, 0, b] * v0 + J[i, 1, b] * v1 + J[i, 2, b] * v2
 
 
 @njit(cache=True)
-def _friction_blocks(J, H, dn, fric, chord, disp, weights, mu_t, mu_n, ab):
+def _friction_blocks(J, H, dn, fric, chord, disp, weights, mu_t, mu_n, height, ab):
     """``d(K_i disp_i)/dq`` at fixed ``disp`` plus ``K_i`` (blocks ``(i, i)`` and, through
     the chord, ``(i, i +- 1)``)."""
     n_nodes = disp.shape[0]
@@ -120,12 +125,13 @@ def _friction_blocks(J, H, dn, fric, chord, disp, weights, mu_t, mu_n, ab):
         V0 = J[i, 0, 0] * u0 + J[i, 0, 1] * u1
         V1 = J[i, 1, 0] * u0 + J[i, 1, 1] * u1
         V2 = J[i, 2, 0] * u0 + J[i, 2, 1] * u1
-        tau0, tau1 = _dot_column(J, i, 0, t0, t1, t2), _dot_column(J, i, 1, t0, t1, t2)
+        tau0 = _dot_column(J, i, 0, t0, t1, t2, height)
+        tau1 = _dot_column(J, i, 1, t0, t1, t2, height)
         tu = t0 * V0 + t1 * V1 + t2 * V2
         for b in range(2):
             # K u / m times grad m, K itself, and the metric's change mu_n (H_g^T V + J^T H_g u)
             tau_b = tau0 if b == 0 else tau1
-            ku = w * (mu_n * _dot_column(J, i, b, V0, V1, V2) - dmu * tau_b * tu)
+            ku = w * (mu_n * _dot_column(J, i, b, V0, V1, V2, height) - dmu * tau_b * tu)
             for g in range(2):
                 tau_g = tau0 if g == 0 else tau1
                 change = 0.0
@@ -169,7 +175,7 @@ def _friction_blocks(J, H, dn, fric, chord, disp, weights, mu_t, mu_n, ab):
 
 
 @njit(cache=True)
-def _stretch_blocks(J, seg, l0, k_s, scale, ab):
+def _stretch_blocks(J, seg, l0, k_s, scale, height, ab):
     """``scale * J_r^T (dF_r/dX_s) J_s`` of every spring: ``dF/dd = Hs = iso I + ani d d^T``
     (as on the plane), so ``J_r^T Hs J_s = iso J_r^T J_s + ani (J_r^T d)(J_s^T d)^T``."""
     for j in range(seg.shape[0]):
@@ -180,15 +186,19 @@ def _stretch_blocks(J, seg, l0, k_s, scale, ab):
         ani = 2.0 * k_s * (g * g - stretch * g3)
         d0, d1, d2 = seg[j, 0], seg[j, 1], seg[j, 2]
         for r in (j, j + 1):
-            r0, r1 = _dot_column(J, r, 0, d0, d1, d2), _dot_column(J, r, 1, d0, d1, d2)
+            r0, r1 = (
+                _dot_column(J, r, 0, d0, d1, d2, height),
+                _dot_column(J, r, 1, d0, d1, d2, height),
+            )
             for s in (j, j + 1):
-                s0, s1 = _dot_column(J, s, 0, d0, d1, d2), _dot_column(J, s, 1, d0, d1, d2)
-                m00, m01, m10, m11 = 0.0, 0.0, 0.0, 0.0
-                for a in range(3):
-                    m00 += J[r, a, 0] * J[s, a, 0]
-                    m01 += J[r, a, 0] * J[s, a, 1]
-                    m10 += J[r, a, 1] * J[s, a, 0]
-                    m11 += J[r, a, 1] * J[s, a, 1]
+                s0, s1 = (
+                    _dot_column(J, s, 0, d0, d1, d2, height),
+                    _dot_column(J, s, 1, d0, d1, d2, height),
+                )
+                m00 = _dot_column(J, r, 0, J[s, 0, 0], J[s, 1, 0], J[s, 2, 0], height)
+                m01 = _dot_column(J, r, 0, J[s, 0, 1], J[s, 1, 1], J[s, 2, 1], height)
+                m10 = _dot_column(J, r, 1, J[s, 0, 0], J[s, 1, 0], J[s, 2, 0], height)
+                m11 = _dot_column(J, r, 1, J[s, 0, 1], J[s, 1, 1], J[s, 2, 1], height)
                 sign = -scale if r == s else scale  # dF_j/dX_j = -Hs, dF_j/dX_{j+1} = Hs
                 _add_block(ab, r, s, sign, iso * m00 + ani * r0 * s0, iso * m01 + ani * r0 * s1,
                            iso * m10 + ani * r1 * s0, iso * m11 + ani * r1 * s1)  # fmt: skip
@@ -314,19 +324,19 @@ def _moment_jacobian3(seg, chord, nrm, i, m, l_min, D, vec, mat):
 
 
 @njit(cache=True, inline="always")
-def _scatter_joint(J, dn, i, scale, D, L, ab):
+def _scatter_joint(J, dn, i, scale, D, L, height, ab):
     """Add ``scale *`` the chart Jacobian of joint ``i``'s generalised forces on nodes
     ``i-1, i, i+1`` to ``ab``: row ``r`` gets ``L_v = J_r^T D[v, r]`` (and, at ``r = i``,
     ``- dn_i^T D[3, v]``: the normal gradient's share), then block ``(r, i-1)`` is ``-L_a
     J_{i-1}``, ``(r, i)`` is ``(L_a - L_b) J_i + L_n dn_i`` and ``(r, i+1)`` is ``L_b
-    J_{i+1}``."""
+    J_{i+1}`` (``height``: ``J = [I; grad h]``, see ``_dot_column``)."""
     for r in range(3):
         row = i - 1 + r
         for v in range(3):
             for e in range(2):
                 for q in range(3):
-                    L[v, e, q] = (J[row, 0, e] * D[v, r, 0, q] + J[row, 1, e] * D[v, r, 1, q]
-                                  + J[row, 2, e] * D[v, r, 2, q])  # fmt: skip
+                    L[v, e, q] = _dot_column(J, row, e, D[v, r, 0, q], D[v, r, 1, q],
+                                             D[v, r, 2, q], height)  # fmt: skip
         if r == 1:
             for v in range(3):
                 for e in range(2):
@@ -334,17 +344,20 @@ def _scatter_joint(J, dn, i, scale, D, L, ab):
                         L[v, e, q] -= (dn[i, 0, e] * D[3, v, 0, q] + dn[i, 1, e] * D[3, v, 1, q]
                                        + dn[i, 2, e] * D[3, v, 2, q])  # fmt: skip
         for col, v, sign in ((i - 1, 0, -scale), (i + 1, 1, scale)):
-            b00 = L[v, 0, 0] * J[col, 0, 0] + L[v, 0, 1] * J[col, 1, 0] + L[v, 0, 2] * J[col, 2, 0]
-            b01 = L[v, 0, 0] * J[col, 0, 1] + L[v, 0, 1] * J[col, 1, 1] + L[v, 0, 2] * J[col, 2, 1]
-            b10 = L[v, 1, 0] * J[col, 0, 0] + L[v, 1, 1] * J[col, 1, 0] + L[v, 1, 2] * J[col, 2, 0]
-            b11 = L[v, 1, 0] * J[col, 0, 1] + L[v, 1, 1] * J[col, 1, 1] + L[v, 1, 2] * J[col, 2, 1]
+            b00 = _dot_column(J, col, 0, L[v, 0, 0], L[v, 0, 1], L[v, 0, 2], height)
+            b01 = _dot_column(J, col, 1, L[v, 0, 0], L[v, 0, 1], L[v, 0, 2], height)
+            b10 = _dot_column(J, col, 0, L[v, 1, 0], L[v, 1, 1], L[v, 1, 2], height)
+            b11 = _dot_column(J, col, 1, L[v, 1, 0], L[v, 1, 1], L[v, 1, 2], height)
             _add_block(ab, row, col, sign, b00, b01, b10, b11)
-        b00, b01, b10, b11 = 0.0, 0.0, 0.0, 0.0
+        l00, l01, l02 = L[0, 0, 0] - L[1, 0, 0], L[0, 0, 1] - L[1, 0, 1], L[0, 0, 2] - L[1, 0, 2]
+        l10, l11, l12 = L[0, 1, 0] - L[1, 1, 0], L[0, 1, 1] - L[1, 1, 1], L[0, 1, 2] - L[1, 1, 2]
+        b00 = _dot_column(J, i, 0, l00, l01, l02, height)
+        b01 = _dot_column(J, i, 1, l00, l01, l02, height)
+        b10 = _dot_column(J, i, 0, l10, l11, l12, height)
+        b11 = _dot_column(J, i, 1, l10, l11, l12, height)
         for k in range(3):
-            l0k = L[0, 0, k] - L[1, 0, k]
-            l1k = L[0, 1, k] - L[1, 1, k]
-            b00 += l0k * J[i, k, 0] + L[2, 0, k] * dn[i, k, 0]
-            b01 += l0k * J[i, k, 1] + L[2, 0, k] * dn[i, k, 1]
-            b10 += l1k * J[i, k, 0] + L[2, 1, k] * dn[i, k, 0]
-            b11 += l1k * J[i, k, 1] + L[2, 1, k] * dn[i, k, 1]
+            b00 += L[2, 0, k] * dn[i, k, 0]
+            b01 += L[2, 0, k] * dn[i, k, 1]
+            b10 += L[2, 1, k] * dn[i, k, 0]
+            b11 += L[2, 1, k] * dn[i, k, 1]
         _add_block(ab, row, i, scale, b00, b01, b10, b11)
