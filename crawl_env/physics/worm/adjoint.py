@@ -44,7 +44,6 @@ from crawl_env.physics.worm.banded import (
 from crawl_env.physics.worm.forces import add_friction, moment_force_vjp
 from crawl_env.physics.worm.ground import (
     FIELD,
-    FLAT,
     SURFACE,
     pack,
     stage_matrix,
@@ -69,8 +68,8 @@ from crawl_env.physics.worm.surface import (
     SEG_,
     W_,
     add_surface_friction,
+    ground_scratch,
     surface_moment_vjp,
-    surface_scratch,
 )
 
 
@@ -133,7 +132,7 @@ def _step_adjoint(record, record_h, taken, moments, weights, prm, lam, grad_m, g
         np.empty(2 * n_nodes, dtype=np.int64),
         np.empty(n_nodes),
     )
-    gw = surface_scratch(0 if path == FLAT else n_nodes)
+    gw = ground_scratch(ground, n_nodes)
     base = np.empty((n_nodes, 2))
     lam_b = np.empty((n_nodes, 2))
     lam_x1 = np.empty((n_nodes, 2))

@@ -84,14 +84,13 @@ from crawl_env.physics.worm.banded import (
     solve_worm,
 )
 from crawl_env.physics.worm.ground import (
-    FLAT,
     field_weights,
     pack,
     stage_matrix,
     stage_residual,
     stage_scratch,
 )
-from crawl_env.physics.worm.surface import W_, surface_scratch
+from crawl_env.physics.worm.surface import W_, ground_scratch
 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
@@ -373,7 +372,7 @@ def _advance_one(
     """
     n_nodes = x.shape[0]
     work = stage_scratch(n_nodes)
-    gw = surface_scratch(0 if path == FLAT else n_nodes)
+    gw = ground_scratch(ground, n_nodes)
     ab = np.empty((2 * n_nodes, band_width(BAND, BAND)))
     piv = np.empty(2 * n_nodes, dtype=np.int64)
     xn = np.empty((n_nodes, 2))

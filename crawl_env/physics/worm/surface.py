@@ -41,7 +41,8 @@ kept to round-off under isotropic, uniform friction, as on the plane.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from crawl_env.physics.kernels import max_abs
 from crawl_env.physics.substrate import (
@@ -125,6 +126,21 @@ def surface_scratch(n_nodes):
     modes = gw[o : o + 10 * n].reshape((10, n))
     return (X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, joint, left, weights, vec, mat,
             third, modes)  # fmt: skip
+
+
+def ground_scratch(ground, n_nodes):
+    """The solver's surface scratch for ``ground`` (a ``Substrate.kernel_array()``):
+    ``surface_scratch(n_nodes)``, or on flat, uniform ground (``ground`` None) an empty
+    array, so that the flat kernels pass no tuple of views around. For numba kernels only
+    (chosen by ``ground``'s type as they compile)."""
+    raise NotImplementedError("ground_scratch is for numba kernels")
+
+
+@overload(ground_scratch, jit_options={"cache": True})
+def _ground_scratch(ground, n_nodes):
+    if isinstance(ground, types.NoneType):
+        return lambda ground, n_nodes: np.empty(0)
+    return lambda ground, n_nodes: surface_scratch(n_nodes)
 
 
 @njit(cache=True)
