@@ -80,15 +80,15 @@ def timed_run(params: WormParams, substrate: Substrate, batch: int, steps: int) 
                            params.n_nodes) for k in range(steps)]  # fmt: skip
     ground = pack(substrate)  # as a body holds it
     advance(params, x, moments[0], friction, out, stats, ground)  # compiled
-    iterations = factorizations = 0
+    totals = np.zeros_like(stats)
     start = time.process_time()
     for m in moments:
         advance(params, x, m, friction, out, stats, ground)
         x, out = out, x
-        iterations += int(stats[:, ITERATIONS].sum())
-        factorizations += int(stats[:, FACTORIZATIONS].sum())
+        np.add(totals, stats, out=totals)  # one call a step, as small as the step allows
     seconds = (time.process_time() - start) / steps
-    return seconds, iterations / (steps * batch), factorizations / (steps * batch)
+    per_worm_step = totals.sum(axis=0) / (steps * batch)
+    return seconds, per_worm_step[ITERATIONS], per_worm_step[FACTORIZATIONS]
 
 
 @njit(cache=True)
