@@ -322,7 +322,7 @@ def _round_chart_first_order(kind, params, qx, qy, X, J):
     if kind == CYLINDER:
         ex, ey = params[1], params[2]
         along, around = ex * qx + ey * qy, -ey * qx + ex * qy
-        phi = around / R
+        phi = around * (1.0 / R)
         s, c = sin_cos(phi)
         # X = along e + R sin(phi) e_perp + (R cos(phi) - R) z, e_perp = (-ey, ex)
         X[0], X[1], X[2] = along * ex - R * s * ey, along * ey + R * s * ex, R * (c - 1.0)
@@ -333,8 +333,9 @@ def _round_chart_first_order(kind, params, qx, qy, X, J):
         return
     # SPHERE: sigma = 1 / (1 + |q|^2 / (4 R^2)); X = (sigma q, 2 R (sigma - 1))
     rho2 = qx * qx + qy * qy
-    sigma = 1.0 / (1.0 + rho2 / (4.0 * R * R))
-    dsx, dsy = -0.5 * sigma * sigma * qx / (R * R), -0.5 * sigma * sigma * qy / (R * R)
+    inv_r2 = 1.0 / (R * R)  # one division: the charts are in the solver's hottest loop
+    sigma = 1.0 / (1.0 + 0.25 * rho2 * inv_r2)
+    dsx, dsy = -0.5 * sigma * sigma * qx * inv_r2, -0.5 * sigma * sigma * qy * inv_r2
     X[0], X[1], X[2] = sigma * qx, sigma * qy, 2.0 * R * (sigma - 1.0)
     J[0, 0], J[0, 1] = dsx * qx + sigma, dsy * qx + 0.0
     J[1, 0], J[1, 1] = dsx * qy + 0.0, dsy * qy + sigma
@@ -350,7 +351,8 @@ def _round_chart(kind, params, qx, qy, X, J, H):
     if kind == CYLINDER:
         ex, ey = params[1], params[2]
         along, around = ex * qx + ey * qy, -ey * qx + ex * qy
-        phi = around / R
+        inv_r = 1.0 / R
+        phi = around * inv_r
         s, c = sin_cos(phi)
         # X = along e + R sin(phi) e_perp + (R cos(phi) - R) z, e_perp = (-ey, ex)
         X[0], X[1], X[2] = along * ex - R * s * ey, along * ey + R * s * ex, R * (c - 1.0)
@@ -362,7 +364,7 @@ def _round_chart(kind, params, qx, qy, X, J, H):
             J[2, b] = -s * d_around[b]
         for b in range(2):
             for g in range(2):
-                w = d_around[b] * d_around[g] / R
+                w = d_around[b] * d_around[g] * inv_r
                 H[0, b, g] = s * ey * w
                 H[1, b, g] = -s * ex * w
                 H[2, b, g] = -c * w
@@ -370,8 +372,9 @@ def _round_chart(kind, params, qx, qy, X, J, H):
     # SPHERE: sigma = 1 / (1 + |q|^2 / (4 R^2)); X = (sigma q, 2 R (sigma - 1))
     q = (qx, qy)
     rho2 = qx * qx + qy * qy
-    sigma = 1.0 / (1.0 + rho2 / (4.0 * R * R))
-    ds = (-0.5 * sigma * sigma * qx / (R * R), -0.5 * sigma * sigma * qy / (R * R))
+    inv_r2 = 1.0 / (R * R)
+    sigma = 1.0 / (1.0 + 0.25 * rho2 * inv_r2)
+    ds = (-0.5 * sigma * sigma * qx * inv_r2, -0.5 * sigma * sigma * qy * inv_r2)
     X[0], X[1], X[2] = sigma * qx, sigma * qy, 2.0 * R * (sigma - 1.0)
     for b in range(2):
         J[0, b] = ds[b] * qx + (sigma if b == 0 else 0.0)
@@ -381,7 +384,7 @@ def _round_chart(kind, params, qx, qy, X, J, H):
         for g in range(2):
             # d2 sigma / dq_b dq_g = (sigma^3 q_b q_g / R^2 - sigma^2 delta_bg) / (2 R^2)
             delta = 1.0 if b == g else 0.0
-            dss = (sigma**3 * (q[b] * q[g]) / (R * R) - sigma * sigma * delta) / (2.0 * R * R)
+            dss = (sigma**3 * (q[b] * q[g]) * inv_r2 - sigma * sigma * delta) * (0.5 * inv_r2)
             for a in range(2):
                 H[a, b, g] = (
                     dss * q[a] + ds[b] * (1.0 if a == g else 0.0) + ds[g] * (1.0 if a == b else 0.0)
@@ -442,8 +445,19 @@ def _height_normal(J, H, third, order, n, dn, ddn):
         (dN[1][1] - n[1] * p1) * inv,
         -n[2] * p1 * inv,
     )
-    if order < 2:
-        return
+    if order >= 2:
+        _height_normal_second(H, third, n, dn, ddn)
+
+
+@njit(cache=True, inline="always")
+def _height_normal_second(H, third, n, dn, ddn):
+    """``ddn`` of a height field from its ``n`` and ``dn`` (``_height_normal``), ``H`` and
+    ``third = (h_xxx, h_xxy, h_xyy, h_yyy)`` (``1 / |N| = n_z``)."""
+    hxx, hxy, hyy = H[2, 0, 0], H[2, 0, 1], H[2, 1, 1]
+    inv = n[2]
+    dN = ((-hxx, -hxy), (-hxy, -hyy), (0.0, 0.0))
+    p0 = n[0] * dN[0][0] + n[1] * dN[1][0]
+    p1 = n[0] * dN[0][1] + n[1] * dN[1][1]
     hxxx, hxxy, hxyy, hyyy = third
     for b in range(2):
         for g in range(2):

@@ -72,11 +72,11 @@ SEG3_COLS = 7  # a segment: dx, dy, dz, s (blended length), g (ds/dd = g d), tau
 CHORD3_COLS = 9  # a node: t (3, unit, tangent), s and g of the projected chord, d.n, d (3)
 # the per-worm scratch of ``surface_scratch``, by position in its tuple
 X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_ = range(11)
-JOINT_, LEFT_, W_, VEC_, MAT_, T_, MODES_ = range(11, 18)
+COL_, EXT_, W_, T_, MODES_ = range(11, 16)
 # floats per node of X, J, H, n, dn, ddn, the field, the chord, F, g, the weights, a height's
 # third derivatives, a sum of modes; a segment's
 NODE_FLOATS, SEG_FLOATS = 3 + 6 + 12 + 3 + 6 + 12 + 3 + CHORD3_COLS + 3 + 3 + 1 + 4 + 10, SEG3_COLS
-FIXED_FLOATS = 4 * 27 + 18 + 24 + 45  # the Newton matrix's joint scratch
+FIXED_FLOATS = 6 * 12 + 36  # the Newton matrix's joint scratch
 
 
 @njit(cache=True)
@@ -84,8 +84,9 @@ def surface_scratch(n_nodes):
     """Everything a surface step measures, as the arrays that the constants above index
     (``X, J, H``, the normal and its two derivatives, the field's ``(m, dm/dx, dm/dy)``, the
     segments and chords, the 3-D forces ``F``, the normal gradient ``g``, the Newton
-    matrix's joint scratch, the nodes' weights times the field (``ground.FIELD``), more
-    joint scratch, a height field's third derivatives, the sums of modes of a texture or a
+    matrix's joint scratch (``surface_matrix._joint_blocks``: per chart column, per pair of
+    columns), the nodes' weights times the field (``ground.FIELD``), a height field's third
+    derivatives, the sums of modes of a texture or a
     terrain at every node): views of one buffer, made once per control interval. ``n_nodes = 0``
     gives empty ones (flat, uniform ground)."""
     n = n_nodes
@@ -114,18 +115,14 @@ def surface_scratch(n_nodes):
     o += 3 * n
     gn = gw[o : o + 3 * n].reshape((n, 3))
     o += 3 * n
-    joint = gw[o : o + 108].reshape((4, 3, 3, 3))
-    left = gw[o + 108 : o + 126].reshape((3, 2, 3))
-    weights = gw[o + 126 : o + 126 + n]
-    o += 126 + n
-    vec = gw[o : o + 24].reshape((8, 3))
-    mat = gw[o + 24 : o + 69].reshape((5, 3, 3))
-    o += 69
+    col = gw[o : o + 72].reshape((6, 12))
+    ext = gw[o + 72 : o + 108].reshape((3, 3, 2, 2))
+    weights = gw[o + 108 : o + 108 + n]
+    o += 108 + n
     third = gw[o : o + 4 * n].reshape((n, 4))
     o += 4 * n
     modes = gw[o : o + 10 * n].reshape((10, n))
-    return (X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, joint, left, weights, vec, mat,
-            third, modes)  # fmt: skip
+    return X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, col, ext, weights, third, modes
 
 
 def ground_scratch(ground, n_nodes):
@@ -193,27 +190,28 @@ def node_frames(q, ground, gw, order):
 def _round_normal(params, cylinder, X, J, n, dn):
     """``normal_at``'s ``n`` and ``dn`` on the cylinder (``cylinder``) or the sphere: ``n = (X
     - C) / R``, ``C`` the centre (the nearest point of the axis), ``dn = dX_perp / R``."""
-    R = params[0]
+    inv_r = 1.0 / params[0]
     ex, ey = (params[1], params[2]) if cylinder else (0.0, 0.0)
     along = ex * X[0] + ey * X[1]
-    n[0], n[1], n[2] = (X[0] - along * ex) / R, (X[1] - along * ey) / R, X[2] / R + 1.0
+    n[0], n[1], n[2] = (X[0] - along * ex) * inv_r, (X[1] - along * ey) * inv_r, X[2] * inv_r + 1.0
     for b in range(2):
         jb = ex * J[0, b] + ey * J[1, b]
-        dn[0, b], dn[1, b], dn[2, b] = (J[0, b] - jb * ex) / R, (J[1, b] - jb * ey) / R, J[2, b] / R
+        dn[0, b], dn[1, b] = (J[0, b] - jb * ex) * inv_r, (J[1, b] - jb * ey) * inv_r
+        dn[2, b] = J[2, b] * inv_r
 
 
 @njit(cache=True)
 def round_normal_second(params, cylinder, H, ddn):
     """``ddn = d^2 n/dq^2 = H_perp / R`` at every node on the cylinder or the sphere."""
-    R = params[0]
+    inv_r = 1.0 / params[0]
     ex, ey = (params[1], params[2]) if cylinder else (0.0, 0.0)
     for i in range(H.shape[0]):
         for b in range(2):
             for g in range(2):
                 hb = ex * H[i, 0, b, g] + ey * H[i, 1, b, g]
-                ddn[i, 0, b, g] = (H[i, 0, b, g] - hb * ex) / R
-                ddn[i, 1, b, g] = (H[i, 1, b, g] - hb * ey) / R
-                ddn[i, 2, b, g] = H[i, 2, b, g] / R
+                ddn[i, 0, b, g] = (H[i, 0, b, g] - hb * ex) * inv_r
+                ddn[i, 1, b, g] = (H[i, 1, b, g] - hb * ey) * inv_r
+                ddn[i, 2, b, g] = H[i, 2, b, g] * inv_r
 
 
 @njit(cache=True)
