@@ -86,9 +86,9 @@ def surface_scratch(n_nodes):
     segments and chords, the 3-D forces ``F``, the normal gradient ``g``, the Newton
     matrix's joint scratch (``surface_matrix._joint_blocks``: per chart column, per pair of
     columns), the nodes' weights times the field (``ground.FIELD``), a height field's third
-    derivatives, the sums of modes of a texture or a
-    terrain at every node): views of one buffer, made once per control interval. ``n_nodes = 0``
-    gives empty ones (flat, uniform ground)."""
+    derivatives, the sums of modes of a texture or a terrain at every node): views of one
+    buffer, made once per control interval. ``n_nodes = 0`` gives empty ones (flat, uniform
+    ground)."""
     n = n_nodes
     gw = np.empty(NODE_FLOATS * n + SEG_FLOATS * max(n - 1, 0) + FIXED_FLOATS)
     o = 0
