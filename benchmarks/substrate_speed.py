@@ -10,9 +10,10 @@ Newton iterations and Newton matrices (factorisations) of a worm-step; and the c
 stage residual and one Newton matrix of a single worm at a bent state, in compiled loops
 (``residual_us``, ``matrix_us``: where a step's time goes). Each configuration is timed in
 each of ``--rounds`` rounds, interleaved, by the process's CPU time (on a shared machine
-the wall clock counts the other jobs; on one thread the two agree on a quiet one), and the
-best round is kept; the load is printed. ``ratio`` is the substrate's steps per second
-over flat ground's at the same batch size, in the same run; the goal is at least 0.5.
+the wall clock counts the other jobs; on one thread the two agree on a quiet one; after a
+batch on the threads it waits for their spinning to stop), and the best round is kept; the
+load is printed. ``ratio`` is the substrate's steps per second over flat ground's at the
+same batch size, in the same run; the goal is at least 0.5.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ from crawl_env.physics.worm.step import (
     FACTORIZATIONS,
     ITERATIONS,
     N_STATS,
+    PARALLEL_MIN_BATCH,
     WormParams,
     advance,
     pad_moments,
@@ -67,6 +69,9 @@ SUBSTRATES = {
     "sphere": Substrate(surface=Sphere()),
 }
 BATCHES = (1, 16)
+# OpenMP's worker threads spin for up to about 0.2 s after a parallel region, and the
+# process's CPU time counts them: a single-thread timing taken then reads up to 3x too slow
+SPIN_SECONDS = 0.5
 
 
 def timed_run(params: WormParams, substrate: Substrate, batch: int, steps: int) -> tuple:
@@ -148,6 +153,8 @@ def main(argv: list[str] | None = None) -> None:
             for batch in BATCHES:
                 run = timed_run(params, substrate, batch, args.steps)
                 best[(name, batch)] = min(best.get((name, batch), (np.inf,)), run)
+                if batch >= PARALLEL_MIN_BATCH:
+                    time.sleep(SPIN_SECONDS)
             costs = piece_costs(params, substrate)
             pieces[name] = tuple(map(min, zip(pieces.get(name, costs), costs, strict=True)))
     load = os.getloadavg()

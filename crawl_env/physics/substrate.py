@@ -66,36 +66,56 @@ def friction_at(kind, params, table, qx, qy, out):
 
     ``params``/``table`` as packed by the field's class (see each class).
     """
+    out[0], out[1], out[2] = _friction_point(kind, params, table, qx, qy)
+
+
+@njit(cache=True, inline="always")
+def _friction_point(kind, params, table, qx, qy):
+    """``(m, dm/dx, dm/dy)`` of ``friction_at``."""
     if kind == UNIFORM:
-        out[0], out[1], out[2] = 1.0, 0.0, 0.0
-    elif kind == STRIPES:  # 1 + c sin(2 pi s / period), s along (cos a, sin a)
-        k, c, ex, ey = 2.0 * np.pi / params[0], params[1], params[2], params[3]
-        sn, cs = sin_cos(k * (ex * qx + ey * qy))
-        out[0] = 1.0 + c * sn
-        slope = c * k * cs
-        out[1], out[2] = slope * ex, slope * ey
-    elif kind == GRADIENT:  # floor + eps softplus((1 + g s - floor) / eps): 1 + g s above
-        g, ex, ey, floor = params[0], params[1], params[2], params[3]
-        eps = 0.25 * floor
-        u = 1.0 + g * (ex * qx + ey * qy)
-        z = (u - floor) / eps
-        if z > 30.0:  # floor + eps z is u: written so that m is u to the last bit
-            out[0] = u + eps * math.log1p(math.exp(-z))
-            sigmoid = 1.0 / (1.0 + math.exp(-z))
-        else:
-            out[0] = floor + eps * math.log1p(math.exp(z))
-            sigmoid = 1.0 - 1.0 / (1.0 + math.exp(z))
-        out[1], out[2] = sigmoid * g * ex, sigmoid * g * ey
-    elif kind == PATCHES:  # exp(sum_k log m_k exp(-|q - c_k|^2 / (2 r_k^2)))
-        _exp_sum_of_bumps(table, qx, qy, out)
-    elif kind == TEXTURE:  # exp(sum_j a_j cos(k_j . q + phi_j))
-        _exp_sum_of_modes(table, qx, qy, out)
-    else:  # GRID: exp of the Catmull-Rom interpolant of log values
-        _exp_grid(params, table, qx, qy, out)
+        return 1.0, 0.0, 0.0
+    if kind == STRIPES:
+        return _stripes(params, qx, qy)
+    if kind == GRADIENT:
+        return _gradient(params, qx, qy)
+    if kind == PATCHES:  # exp(sum_k log m_k exp(-|q - c_k|^2 / (2 r_k^2)))
+        return _exp_sum_of_bumps(table, qx, qy)
+    if kind == TEXTURE:  # exp(sum_j a_j cos(k_j . q + phi_j))
+        f, fx, fy = _sum_of_modes(table, qx, qy)[:3]
+        m = math.exp(f)
+        return m, m * fx, m * fy
+    return _exp_grid(params, table, qx, qy)  # GRID: exp of a Catmull-Rom interpolant of log m
 
 
-@njit(cache=True)
-def _exp_sum_of_bumps(table, qx, qy, out):
+@njit(cache=True, inline="always")
+def _stripes(params, qx, qy):
+    """``1 + c sin(2 pi s / period)``, ``s`` along ``(cos a, sin a)``."""
+    k, c, ex, ey = 2.0 * np.pi / params[0], params[1], params[2], params[3]
+    sn, cs = sin_cos(k * (ex * qx + ey * qy))
+    slope = c * k * cs
+    return 1.0 + c * sn, slope * ex, slope * ey
+
+
+@njit(cache=True, inline="always")
+def _gradient(params, qx, qy):
+    """``floor + eps softplus((1 + g s - floor) / eps)``: ``1 + g s`` above the floor."""
+    g, ex, ey, floor = params[0], params[1], params[2], params[3]
+    eps = 0.25 * floor
+    u = 1.0 + g * (ex * qx + ey * qy)
+    z = (u - floor) / eps
+    if z > 40.0:  # eps exp(-z) is below half an ulp of u > 40 eps, and 1 + exp(-z) is 1
+        m, sigmoid = u, 1.0
+    elif z > 30.0:  # floor + eps z is u: written so that m is u to the last bit
+        e = math.exp(-z)
+        m, sigmoid = u + eps * math.log1p(e), 1.0 / (1.0 + e)
+    else:
+        e = math.exp(z)
+        m, sigmoid = floor + eps * math.log1p(e), 1.0 - 1.0 / (1.0 + e)
+    return m, sigmoid * g * ex, sigmoid * g * ey
+
+
+@njit(cache=True, inline="always")
+def _exp_sum_of_bumps(table, qx, qy):
     s, sx, sy = 0.0, 0.0, 0.0
     for k in range(table.shape[0]):
         dx, dy = qx - table[k, 0], qy - table[k, 1]
@@ -105,7 +125,7 @@ def _exp_sum_of_bumps(table, qx, qy, out):
         sx -= b * dx * inv
         sy -= b * dy * inv
     m = math.exp(s)
-    out[0], out[1], out[2] = m, m * sx, m * sy
+    return m, m * sx, m * sy
 
 
 @njit(cache=True, inline="always")
@@ -182,27 +202,34 @@ def sum_of_modes_many(table, q, out, order):
 
 @njit(cache=True)
 def friction_many(kind, params, table, q, out, modes):
-    """``friction_at`` at every row of ``q: (n, 2)`` into ``out: (n, 3)``, the same values;
-    a texture's modes summed over all the points at once (``sum_of_modes_many``, scratch
-    ``modes: (10, n)``)."""
-    if kind == TEXTURE:
+    """``friction_at`` at every row of ``q: (n, 2)`` into ``out: (n, 3)``, the same values:
+    one loop per kind over the points (a call, or the test of the kind, per point would
+    cost more than most fields), a texture's modes summed over all the points at once
+    (``sum_of_modes_many``, scratch ``modes: (10, n)``)."""
+    n = q.shape[0]
+    if kind == UNIFORM:
+        for i in range(n):
+            out[i, 0], out[i, 1], out[i, 2] = 1.0, 0.0, 0.0
+    elif kind == STRIPES:
+        for i in range(n):
+            out[i, 0], out[i, 1], out[i, 2] = _stripes(params, q[i, 0], q[i, 1])
+    elif kind == GRADIENT:
+        for i in range(n):
+            out[i, 0], out[i, 1], out[i, 2] = _gradient(params, q[i, 0], q[i, 1])
+    elif kind == PATCHES:
+        for i in range(n):
+            out[i, 0], out[i, 1], out[i, 2] = _exp_sum_of_bumps(table, q[i, 0], q[i, 1])
+    elif kind == TEXTURE:
         sum_of_modes_many(table, q, modes, 1)
-        for i in range(q.shape[0]):
+        for i in range(n):
             m = math.exp(modes[0, i])
             out[i, 0], out[i, 1], out[i, 2] = m, m * modes[1, i], m * modes[2, i]
-        return
-    for i in range(q.shape[0]):
-        friction_at(kind, params, table, q[i, 0], q[i, 1], out[i])
+    else:
+        for i in range(n):
+            out[i, 0], out[i, 1], out[i, 2] = _exp_grid(params, table, q[i, 0], q[i, 1])
 
 
-@njit(cache=True)
-def _exp_sum_of_modes(table, qx, qy, out):
-    f, fx, fy = _sum_of_modes(table, qx, qy)[:3]
-    m = math.exp(f)
-    out[0], out[1], out[2] = m, m * fx, m * fy
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _catmull_rom(t):
     """Weights of the four nodes ``i-1 .. i+2`` at ``t in [0, 1)`` and their derivatives."""
     t2, t3 = t * t, t * t * t
@@ -221,8 +248,8 @@ def _catmull_rom(t):
     return w, d
 
 
-@njit(cache=True)
-def _exp_grid(params, table, qx, qy, out):
+@njit(cache=True, inline="always")
+def _exp_grid(params, table, qx, qy):
     """Bicubic Catmull-Rom interpolation of ``log m`` on the grid ``table[i, j]`` at
     ``(x0 + i dx, y0 + j dy)``, the lattice extended by its edge values (``C^1``)."""
     x0, y0, dx, dy = params[0], params[1], params[2], params[3]
@@ -240,7 +267,7 @@ def _exp_grid(params, table, qx, qy, out):
             fu += du[a] * wv[b] * value
             fv += wu[a] * dv[b] * value
     m = math.exp(f)
-    out[0], out[1], out[2] = m, m * fu / dx, m * fv / dy
+    return m, m * fu / dx, m * fv / dy
 
 
 @njit(cache=True)

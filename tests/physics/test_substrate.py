@@ -151,6 +151,23 @@ def test_the_gradient_is_linear_above_one_and_held_above_its_floor():
     assert m[0] == 1.0 and abs(m[1] - 1.6) < 1e-15 and 0.05 <= m[2] < 0.05 + 1e-12
 
 
+@pytest.mark.parametrize("floor", [1e-3, 0.05, 0.5])
+def test_the_gradient_is_its_line_to_the_last_bit_well_above_its_floor(floor):
+    # u = 1 + g s at (floor + eps z - 1) / g along x, z = 25 .. 60 in units of eps = floor / 4
+    slope, eps = 0.7, 0.25 * floor
+    z = np.linspace(25.0, 60.0, 4001)
+    q = np.stack([(floor + eps * z - 1.0) / slope, np.full_like(z, 0.3)], axis=1)
+    m, grad = Gradient(slope=slope, floor=floor).evaluate(q)
+    u = 1.0 + slope * (1.0 * q[:, 0] + 0.0 * q[:, 1])
+    above = (u - floor) / eps
+    line = above > 40.0  # eps (softplus(z) - z) = eps log1p(exp(-z)) is below half an ulp
+    np.testing.assert_array_equal(m[line], u[line])
+    np.testing.assert_array_equal(grad[line], np.tile([slope, 0.0], (int(line.sum()), 1)))
+    bend = eps * np.log1p(np.exp(-above[~line]))  # below: the floor's bend, to round-off
+    assert np.all(np.abs(m[~line] - (u[~line] + bend)) <= np.spacing(u[~line]))
+    assert np.any(m[~line] > u[~line])  # and felt
+
+
 def test_a_patch_has_its_multiplier_at_its_centre_and_one_far_away():
     m, _ = Patches(centres=((0.2, 0.1),), radii=(0.1,), multipliers=(0.3,)).evaluate(
         [[0.2, 0.1], [5.0, 5.0]]

@@ -92,7 +92,7 @@ def pack(substrate=None) -> Ground:
     return ground
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def field_weights(ground, q, weights, gw):
     """``fric[i] = (m, dm/dx, dm/dy)`` of the field at ``q_i`` and ``w[i] = weights[i] m``,
     ``q: (n_nodes, 2)``, into the scratch ``gw`` (``fric, w = gw[M_], gw[W_]``)."""
