@@ -70,6 +70,7 @@ bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet "gymnasium[mujoco]>=1.4,<2"
 	$(PY) benchmarks/throughput.py
 	$(PY) benchmarks/cold_start.py --out docs/results/bench-cold-start/cold_start.csv
+	$(PY) benchmarks/substrate_speed.py --rounds 8 --csv docs/results/substrates/speed.csv
 
 # The documentation site (docs/): a clean build, warnings as errors, every tutorial executed
 # (~2 min). docs-serve serves it on 127.0.0.1:$(DOCS_PORT); docs-check opens it in headless
