@@ -1,6 +1,6 @@
 """The shared numba kernels: ``sin_cos`` against the library functions, and the sums of
-plane waves and the friction fields evaluated over many points at once against the same
-point by point."""
+plane waves evaluated over many points at once against the same sums point by point (the
+friction fields' likewise: ``test_substrate.py``)."""
 
 from __future__ import annotations
 
@@ -11,19 +11,7 @@ import pytest
 from numba import njit
 
 from crawl_env.physics.kernels import REDUCTION_MAX, sin_cos
-from crawl_env.physics.substrate import (
-    Gradient,
-    Grid,
-    Patches,
-    Stripes,
-    Terrain,
-    Texture,
-    Uniform,
-    _sum_of_modes,
-    friction_at,
-    friction_many,
-    sum_of_modes_many,
-)
+from crawl_env.physics.substrate import Terrain, _sum_of_modes, sum_of_modes_many
 
 
 @njit(cache=True)
@@ -80,25 +68,3 @@ def test_the_sum_of_modes_over_many_points_is_the_pointwise_sum_to_the_last_bit(
     rows = 3 if order == 1 else 10
     for i in range(q.shape[0]):
         np.testing.assert_array_equal(out[:rows, i], _sum_of_modes(table, q[i, 0], q[i, 1])[:rows])
-
-
-@pytest.mark.parametrize(
-    "field",
-    [
-        Uniform(),
-        Stripes(period=0.3, contrast=0.6, angle=0.4),
-        Gradient(slope=-3.0, floor=0.1),  # below, on and above its floor
-        Patches(centres=((0.1, 0.0), (-0.3, 0.2)), radii=(0.15, 0.3), multipliers=(0.2, 3.0)),
-        Texture(seed=5, contrast=0.7),
-        Grid(np.random.default_rng(0).uniform(0.2, 2.0, (7, 5)), (-0.6, -0.4), (0.2, 0.2)),
-    ],
-    ids=lambda field: field.name,
-)
-def test_a_field_over_many_points_is_the_field_at_each_point_to_the_last_bit(field):
-    kind, params, table = field.packed()
-    q = np.random.default_rng(3).uniform(-1.0, 1.0, (30, 2))
-    out, one = np.empty((30, 3)), np.empty(3)
-    friction_many(kind, params, table, q, out, np.empty((10, 30)))
-    for i in range(30):
-        friction_at(kind, params, table, q[i, 0], q[i, 1], one)
-        np.testing.assert_array_equal(out[i], one)

@@ -23,6 +23,8 @@ from crawl_env.physics.substrate import (
     Uniform,
     Washboard,
     as_substrate,
+    friction_at,
+    friction_many,
 )
 
 FIELDS = [
@@ -73,6 +75,17 @@ def test_friction_fields_are_positive_with_the_gradient_they_claim(friction):
     assert np.all(m > 0) and np.all(np.isfinite(grad))
     numeric = central_difference(lambda p: friction.evaluate(p)[0], q)
     np.testing.assert_allclose(grad, numeric, rtol=1e-6, atol=1e-7 * np.abs(m).max())
+
+
+@pytest.mark.parametrize("friction", FIELDS, ids=lambda f: f.name)
+def test_a_field_over_many_points_is_the_field_at_each_point_to_the_last_bit(friction):
+    kind, params, table = friction.packed()
+    q = points()
+    out, one = np.empty((q.shape[0], 3)), np.empty(3)
+    friction_many(kind, params, table, q, out, np.empty((10, q.shape[0])))
+    for i in range(q.shape[0]):
+        friction_at(kind, params, table, q[i, 0], q[i, 1], one)
+        np.testing.assert_array_equal(out[i], one)
 
 
 @pytest.mark.parametrize("surface", CHARTS, ids=lambda s: s.name)
