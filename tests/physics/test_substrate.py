@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from crawl_env.physics.sheet.fields import node_multipliers
 from crawl_env.physics.substrate import (
     FRICTION_FIELDS,
     SURFACES,
@@ -83,9 +84,12 @@ def test_a_field_over_many_points_is_the_field_at_each_point_to_the_last_bit(fri
     q = points()
     out, one = np.empty((q.shape[0], 3)), np.empty(3)
     friction_many(kind, params, table, q, out, np.empty((10, q.shape[0])))
+    at_nodes = np.empty(q.shape[0])  # the sheets' nodes at q (rest positions q, no centre)
+    node_multipliers((kind, params, table), q, np.zeros(2), np.zeros(q.size), at_nodes)
     for i in range(q.shape[0]):
         friction_at(kind, params, table, q[i, 0], q[i, 1], one)
         np.testing.assert_array_equal(out[i], one)
+        assert at_nodes[i] == one[0]
 
 
 @pytest.mark.parametrize("surface", CHARTS, ids=lambda s: s.name)

@@ -35,20 +35,23 @@ from crawl_env.physics.sheet.banded import (
     factor_shifted,
     translate_to_balance,
 )
-from crawl_env.physics.substrate import friction_at
+from crawl_env.physics.substrate import friction_many
 
 
 @numba.njit(cache=True)
 def node_multipliers(field, rest, centre, u, out):
     """``out[i] = m(q_i)`` ``(n_nodes,)``, ``q_i = rest_i + u_i - centre`` (``rest: (n_nodes,
-    2)``, ``u: (2 n_nodes,)``); ``field = (kind, params, table)`` as ``friction_at`` takes."""
+    2)``, ``u: (2 n_nodes,)``); ``field = (kind, params, table)`` as ``friction_at`` takes, and
+    its values (``friction_many``: one loop over the nodes, a texture's modes summed at once)."""
     kind, params, table = field
-    value = np.empty(3)
-    for i in range(out.shape[0]):
-        qx = rest[i, 0] + u[2 * i] - centre[0]
-        qy = rest[i, 1] + u[2 * i + 1] - centre[1]
-        friction_at(kind, params, table, qx, qy, value)
-        out[i] = value[0]
+    n_nodes = out.shape[0]
+    q = np.empty((n_nodes, 2))
+    for i in range(n_nodes):
+        q[i, 0] = rest[i, 0] + u[2 * i] - centre[0]
+        q[i, 1] = rest[i, 1] + u[2 * i + 1] - centre[1]
+    value = np.empty((n_nodes, 3))
+    friction_many(kind, params, table, q, value, np.empty((10, n_nodes)))
+    out[:] = value[:, 0]
 
 
 @numba.njit(cache=True)
