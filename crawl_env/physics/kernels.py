@@ -20,6 +20,16 @@ def max_abs(v):
     return m
 
 
+@njit(cache=True)
+def copy_into(src, dst):
+    """``dst[...] = src`` for two C-contiguous arrays of one size, element by element: a
+    slice assignment between arrays compiles the formatting of its shape-mismatch error
+    into every kernel above it (seconds of each cold start)."""
+    flat_src, flat_dst = src.reshape(src.size), dst.reshape(dst.size)
+    for k in range(flat_src.size):
+        flat_dst[k] = flat_src[k]
+
+
 # sin and cos of one argument together, as fdlibm computes them for moderate arguments: x =
 # k pi/2 + r by a two-part Cody-Waite reduction (the first 33 bits of pi/2, so k * PIO2_HI is
 # exact for |k| < 2**20, and the rest), then fdlibm's kernel polynomials on |r| <= pi/4

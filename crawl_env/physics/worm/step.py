@@ -75,7 +75,7 @@ import numpy as np
 from numba import njit, prange
 
 from crawl_env.physics.checks import POSITIVE, Int, Real, check_ranges
-from crawl_env.physics.kernels import max_abs
+from crawl_env.physics.kernels import copy_into, max_abs
 from crawl_env.physics.worm.banded import (
     BAND,
     band_width,
@@ -271,7 +271,11 @@ def advance(params: WormParams, x, full_moments, friction, out, stats, substrate
     kernel(x, full_moments, friction, path, ground, *params.kernel_args, out, stats)
 
 
-@njit(cache=True)
+# The stage solve and the SDIRK2 step are inlined into ``_advance_one``: numba links every
+# callee into its caller's module and optimises and compiles it there again, so each level
+# of calls between the entry points and the residual and matrix kernels costs cold-start
+# seconds, not speed.
+@njit(cache=True, inline="always")
 def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path, ground, gw):
     """Solve ``W D(X)(X - base) = c G(X)`` by Newton; ``xn`` holds the guess, then ``X``.
 
@@ -336,7 +340,7 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, ground, gw):
     """One SDIRK2 step of size ``h`` from ``x0`` into ``xn``; returns iterations or -1.
 
@@ -345,16 +349,22 @@ def _sdirk_step(x0, moments, weights, h, prm, xn, ab, piv, work, budget, path, g
     """
     x1, b = work[5], work[6]
     c = GAMMA * h
-    x1[:] = x0
-    it1 = _solve_stage(x0, moments, weights, c, prm, x1, ab, piv, work, budget, path, ground, gw)
-    if it1 < 0:
-        return -1
-    for i in range(x0.shape[0]):
-        for d in range(2):
-            b[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
-            xn[i, d] = x1[i, d]
-    it2 = _solve_stage(b, moments, weights, c, prm, xn, ab, piv, work, budget, path, ground, gw)
-    return -1 if it2 < 0 else it1 + it2
+    copy_into(x0, x1)
+    iterations = 0
+    for stage in range(2):  # one call site of the (inlined) stage solve
+        if stage == 1:
+            for i in range(x0.shape[0]):
+                for d in range(2):
+                    b[i, d] = x0[i, d] + RATIO * (x1[i, d] - x0[i, d])
+                    xn[i, d] = x1[i, d]
+        base = x0 if stage == 0 else b
+        guess = x1 if stage == 0 else xn
+        it = _solve_stage(base, moments, weights, c, prm, guess, ab, piv, work, budget, path,
+                          ground, gw)  # fmt: skip
+        if it < 0:
+            return -1
+        iterations += it
+    return iterations
 
 
 @njit(cache=True)
@@ -384,7 +394,7 @@ def _advance_one(
     prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
     budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one
-    out[:] = x
+    copy_into(x, out)
     halvings = 0
     taken = 0
     failed = False
@@ -398,12 +408,12 @@ def _advance_one(
                              ground, gw)  # fmt: skip
             if it >= 0:
                 if taken < record_h.shape[0]:
-                    record[taken, 0] = out
-                    record[taken, 1] = work[5]
-                    record[taken, 2] = xn
+                    copy_into(out, record[taken, 0])
+                    copy_into(work[5], record[taken, 1])
+                    copy_into(xn, record[taken, 2])
                     record_h[taken] = h
                 taken += 1
-                out[:] = xn
+                copy_into(xn, out)
                 pos += size
                 if level > 0 and pos % (2 * size) == 0:
                     level -= 1
@@ -417,7 +427,7 @@ def _advance_one(
             break
     iters = max_step_iterations - budget[0]
     if failed:
-        out[:] = x
+        copy_into(x, out)
     stats[ITERATIONS] = iters
     stats[HALVINGS] = halvings
     stats[FAILED] = 1 if failed else 0
