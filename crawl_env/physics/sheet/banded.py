@@ -18,6 +18,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from crawl_env.physics.kernels import copy_into
+
 AXES = np.eye(2)  # translations along x and y
 
 
@@ -34,7 +36,7 @@ def factor_shifted(
     """
     n = shift.shape[0]
     width = stiffness_band.shape[1]
-    factor[:] = stiffness_band
+    copy_into(stiffness_band, factor)
     for j in range(n):
         factor[j, 0] += shift[j]
     column = np.empty(width)
@@ -143,7 +145,7 @@ def implicit_step(
             forward_substitute(factor, work)
         else:
             factor_shifted(stiffness_band, shift, factor, work)
-            factor_friction[:] = friction[s]
+            copy_into(friction[s], factor_friction)
         back_substitute(factor, work)
         for i in range(n):
             u_new[s, i] = (

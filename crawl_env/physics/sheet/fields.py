@@ -29,6 +29,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from crawl_env.physics.kernels import copy_into
 from crawl_env.physics.sheet.banded import (
     AXES,
     back_substitute,
@@ -51,7 +52,8 @@ def node_multipliers(field, rest, centre, u, out):
         q[i, 1] = rest[i, 1] + u[2 * i + 1] - centre[1]
     value = np.empty((n_nodes, 3))
     friction_many(kind, params, table, q, value, np.empty((10, n_nodes)))
-    out[:] = value[:, 0]
+    for i in range(n_nodes):
+        out[i] = value[i, 0]
 
 
 @numba.njit(cache=True)
@@ -88,5 +90,5 @@ def field_step(system, field, rest, centre, mu_over_dt, u_old, contraction, fric
             work[i] = shift[i] * u_old[s, i] + force
         factor_shifted(stiffness_band, shift, factor, work)
         back_substitute(factor, work)
-        u_new[s, :] = work[:n]
+        copy_into(work[:n], u_new[s])
         translate_to_balance(weights, AXES, u_old[s], u_new[s])

@@ -46,8 +46,10 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import overload
 
-from crawl_env.physics.kernels import max_abs  # max |v_i| without a temporary, NaN-aware
+from crawl_env.physics.kernels import copy_into, max_abs  # max_abs: no temporary, NaN-aware
 from crawl_env.physics.sheet.banded import (
     AXES,
     back_substitute,
@@ -132,7 +134,7 @@ def _precondition(precond, friction, factor, factor_friction, r, work, shift, du
                 shift[i] += friction[b] * band_shift[b, i]
         work[:] = 0.0
         factor_shifted(stiffness_band, shift, factor, work)
-        factor_friction[:] = friction
+        copy_into(friction, factor_friction)
     work[:] = 0.0
     for i in range(n):
         work[i] = -(
@@ -159,7 +161,7 @@ def _chord(geo, model, precond, friction, factor, factor_friction, u_old, dt, to
     ``gamma = df . f / df . df``.
     """
     r, w, du, _, work, shift, f_prev, step = scratch
-    u[:] = u_old
+    copy_into(u_old, u)
     previous = np.inf
     for it in range(1, MAX_CHORD_ITER + 1):
         if not _residual(geo, model, u, u_old, 1.0 / dt, r, w):
@@ -172,7 +174,7 @@ def _chord(geo, model, precond, friction, factor, factor_friction, u_old, dt, to
         if not norm < CHORD_MAX_RATE * previous:
             return -it
         if it == 1:  # no secant yet (and the history buffers hold no values)
-            f_prev[:] = du
+            copy_into(du, f_prev)
             step[:] = 0.0
         num = 0.0
         den = 0.0
@@ -194,7 +196,7 @@ def _chord(geo, model, precond, friction, factor, factor_friction, u_old, dt, to
 def _newton(geo, model, u_old, dt, tol, p, u, scratch, band, pivots):
     """Phase 2 from ``u = u_old``; returns the iterations, negative if it failed."""
     r, w, du, trial = scratch[:4]
-    u[:] = u_old
+    copy_into(u_old, u)
     for it in range(1, MAX_NEWTON_ITER + 1):
         if not _residual(geo, model, u, u_old, 1.0 / dt, r, w):
             return -it
@@ -214,7 +216,7 @@ def _newton(geo, model, u_old, dt, tol, p, u, scratch, band, pivots):
             scale *= 0.5
         else:
             return -it
-        u[:] = trial
+        copy_into(trial, u)
         norm = scale * max_abs(du)
         if not np.isfinite(norm):
             return -it
@@ -256,7 +258,7 @@ def _step_sheet(geo, shared, bands, friction, factor, factor_friction, u_old, u,
     for halvings in range(MAX_HALVINGS + 1):
         h = dt / 2**halvings
         stats[HALVINGS] = halvings
-        start[:] = u_old
+        copy_into(u_old, start)
         for _ in range(2**halvings):
             if geo is not None and varying:
                 node_multipliers(field_spec, chart[3], chart[4], start, field)
@@ -264,11 +266,11 @@ def _step_sheet(geo, shared, bands, friction, factor, factor_friction, u_old, u,
             stats[NEWTON] += abs(its)
             if its < 0:
                 break
-            start[:] = u
+            copy_into(u, start)
         else:
             return
     stats[FAILED] = 1
-    u[:] = u_old
+    copy_into(u_old, u)
 
 
 @numba.njit(cache=True)
@@ -278,17 +280,32 @@ def _step_row(membrane, shared, sheets, s):
     sx, sy, omega, friction, factors, factor_friction, u_old, u_new, stats = sheets
     bands = (sx[s], sy[s], omega[s])
     row = (friction[s], factors[s], factor_friction[s], u_old[s], u_new[s], stats[s])
-    if membrane is None:
-        _step_sheet(None, shared, bands, *row)
-    else:
+    _step_sheet(membrane_geometry(membrane, shared), shared, bands, *row)
+
+
+def membrane_geometry(membrane, shared):
+    """The membrane's per-sheet scratch ``(X, J, H, n)`` at its nodes, or None for the flat
+    sheet (``membrane`` None). For numba kernels only: chosen by ``membrane``'s type as they
+    compile, so that each sheet compiles one ``_step_sheet`` (numba types both sides of an
+    ``is None`` test on a value that is not None)."""
+    raise NotImplementedError("membrane_geometry is for numba kernels")
+
+
+@overload(membrane_geometry, jit_options={"cache": True})
+def _membrane_geometry(membrane, shared):
+    if isinstance(membrane, types.NoneType):
+        return lambda membrane, shared: None
+
+    def geometry(membrane, shared):
         n_geo = shared[6][1][3].shape[0]  # the membrane's nodes
-        geo = (
+        return (
             np.empty((n_geo, 3)),
             np.empty((n_geo, 3, 2)),
             np.empty((n_geo, 3, 2, 2)),
             np.empty((n_geo, 3)),
         )
-        _step_sheet(geo, shared, bands, *row)
+
+    return geometry
 
 
 @numba.njit(cache=True)
