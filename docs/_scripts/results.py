@@ -158,7 +158,7 @@ JOBS = (
                files={"OUT/agent_targets.json": "agent_targets.json"}),
         *(evaluate(config) for config in AGENT_CONFIGS))),
     Job("agents-substrates", "PPO on the washboard, on drawn terrain and on the sphere, and "
-        "the flat policy on every terrain family (~1.5 h)", (
+        "the flat policy on every terrain family (~30 min)", (
         python(f"benchmarks/agent_targets.py --seeds 0 --configs {' '.join(SUBSTRATE_CONFIGS)} "
                "--out OUT/runs --results OUT/agent_targets.json", stdout="agent_targets.md",
                files={"OUT/agent_targets.json": "agent_targets.json"}),
