@@ -69,6 +69,20 @@ def write_json(path: Path, data) -> None:
     write_text(path, json.dumps(data, indent=2) + "\n")
 
 
+def write_csv(path: Path, rows, fields=None) -> None:
+    """``rows`` (dicts) as a CSV table with a header, written atomically; the columns are
+    ``fields``, by default every key of the rows in the order they first appear (a column
+    a row does not have is left empty in it)."""
+    rows = list(rows)
+    if fields is None:
+        fields = list(dict.fromkeys(key for row in rows for key in row))
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=fields)
+    writer.writeheader()
+    writer.writerows(rows)
+    write_text(path, text.getvalue())
+
+
 def check_writable(directory: Path, flag: str) -> None:
     """Make ``directory`` and write a file there, or one line naming ``flag``: so that a
     command fails before its work, not after it."""
@@ -245,11 +259,7 @@ def keep_eval_rows(run_dir: Path, keep) -> None:
             reader = csv.DictReader(stream)
             rows = [row for row in reader if keep(int(row["timesteps"]))]
             fields = reader.fieldnames
-        text = io.StringIO()
-        writer = csv.DictWriter(text, fieldnames=fields)
-        writer.writeheader()
-        writer.writerows(rows)
-        write_text(history, text.getvalue())
+        write_csv(history, rows, fields)
 
 
 def _trim_events(path: Path, timesteps: int) -> None:

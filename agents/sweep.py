@@ -21,7 +21,6 @@ unfinished train trials continue from their PPO checkpoint. Each train trial run
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 import math
@@ -33,7 +32,7 @@ import numpy as np
 import yaml
 
 from crawl_agents.errors import UserError, user_errors
-from crawl_agents.runfiles import write_json, wrote
+from crawl_agents.runfiles import write_csv, write_json, wrote
 from crawl_agents.sweep_config import METRICS, SweepConfig, base_data, load_sweep, trial_config
 from crawl_env import entry_of
 
@@ -194,13 +193,6 @@ def result_rows(sweep: SweepConfig, results) -> list[dict]:
     return rows
 
 
-def write_table(rows: list[dict], path: Path) -> None:
-    with open(path, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def speed_by_anisotropy(sweep: SweepConfig, rows: list[dict], metric: str) -> dict:
     """K -> ``metric`` over seeds of the best setting at that K (highest mean over seeds)."""
     groups = defaultdict(list)
@@ -303,7 +295,7 @@ def run_sweep(sweep: SweepConfig, out: Path) -> dict:
     rows = result_rows(sweep, tuner.fit())
     if not rows:  # Ray Tune took a Ctrl-C before it made a trial
         raise KeyboardInterrupt
-    write_table(rows, out / "results.csv")
+    write_csv(out / "results.csv", rows)
     finished = [row for row in rows if row["status"] == "ok"]
     best = max(finished, key=lambda row: row[METRICS[sweep.kind][0]]) if finished else None
     write_json(out / "best.json", best)

@@ -17,7 +17,6 @@ as ratios within one run.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import subprocess
@@ -25,6 +24,8 @@ import sys
 import tempfile
 import textwrap
 from pathlib import Path
+
+from crawl_agents.runfiles import write_csv
 
 CASES = [  # (label, env id, keywords, envs: 1 is gym.make, more a native vector env)
     ("worm", "crawl_env/Worm-v0", {}, 1),
@@ -87,11 +88,8 @@ def main() -> None:
                 print(f"{label:<13}{n:>5}  {state:<6}{cells}{total:>9.1f}s", flush=True)
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        with open(args.out, "w", newline="") as stream:
-            writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows({k: round(v, 3) if isinstance(v, float) else v
-                              for k, v in row.items()} for row in rows)  # fmt: skip
+        write_csv(args.out, ({k: round(v, 3) if isinstance(v, float) else v
+                              for k, v in row.items()} for row in rows))  # fmt: skip
 
 
 if __name__ == "__main__":

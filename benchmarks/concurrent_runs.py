@@ -17,13 +17,14 @@ compilation.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from crawl_agents.runfiles import write_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "worm_ppo.yaml"
@@ -95,10 +96,7 @@ def main() -> None:
 
 def write(path: Path, table: list[dict]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(table[0]))
-        writer.writeheader()
-        writer.writerows(table)
+    write_csv(path, table)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ same batch size, in the same run; the goal is at least 0.5.
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import time
 from pathlib import Path
@@ -27,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from crawl_agents.runfiles import write_csv
 from crawl_env.physics.substrate import (
     Cylinder,
     Gradient,
@@ -189,10 +189,7 @@ def main(argv: list[str] | None = None) -> None:
               f"{r['ratio_to_flat']:.2f} | "
               f"{r['residual_us']} | {r['matrix_us']} |")  # fmt: skip
     if args.csv is not None:
-        with open(args.csv, "w", newline="") as stream:
-            writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        write_csv(args.csv, rows)
 
 
 if __name__ == "__main__":

@@ -18,14 +18,13 @@ Seeds start at 1000, away from those of training and of ``crawl eval``.
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 import numpy as np
 
 from crawl_agents.config import make_env
 from crawl_agents.evaluate import run_episode
-from crawl_agents.runfiles import load_run
+from crawl_agents.runfiles import load_run, write_csv
 from crawl_env.bodies.terrain import FAMILIES
 
 TERRAIN_ID = "crawl_env/WormTerrain-v0"
@@ -85,10 +84,7 @@ def main() -> None:
     print(f"{args.seeds} deterministic episodes per ground, seeds from {FIRST_SEED}\n")
     print(table(rows))
     if args.out:
-        with open(args.out, "w", newline="") as stream:
-            writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        write_csv(args.out, rows)
 
 
 if __name__ == "__main__":

@@ -13,14 +13,13 @@ the best as JSON.
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
 import gymnasium as gym
 
 from crawl_agents.errors import UserError, json_mapping, number, user_errors
-from crawl_agents.runfiles import wrote
+from crawl_agents.runfiles import write_csv, wrote
 from crawl_agents.tasks import measure_of
 from crawl_env import entry_of, id_for
 
@@ -162,11 +161,7 @@ def write_grid(kind: str, rows: list[dict], files: list[Path], seconds: float,
     """Write every row to ``files[0]`` (CSV) and the row of the largest ``key``, with the
     run's settings, to ``files[1]`` (JSON); return that best row."""
     files[0].parent.mkdir(parents=True, exist_ok=True)
-    fields = list(dict.fromkeys(field for row in rows for field in row))
-    with open(files[0], "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=fields)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(files[0], rows)
     best = {"kind": kind, **max(rows, key=lambda row: row[key]), "seconds": seconds,
             "env_kwargs": env_kwargs}  # fmt: skip
     files[1].write_text(json.dumps(best, indent=2))

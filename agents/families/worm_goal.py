@@ -10,7 +10,6 @@ of the evaluation's episodes, so it is computed over those episodes (``per_episo
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
@@ -28,6 +27,7 @@ from crawl_agents.gaits import (
     with_full_contact,
     worm_forward_id,
 )
+from crawl_agents.runfiles import write_csv
 from crawl_env import entry_of
 from crawl_env.bodies.worm import WormBody
 from crawl_env.tasks.goal import Goal
@@ -174,10 +174,7 @@ class WormGoal(GaitFamily):
         rows = goal_episodes(env_id, gait, kwargs, seeds, steps)
         out.mkdir(parents=True, exist_ok=True)
         written = [out / "worm_goal_episodes.csv", out / "worm_goal_best.json"]
-        with open(written[0], "w", newline="") as stream:
-            writer = csv.DictWriter(stream, fieldnames=["seed", *rows[0]])
-            writer.writeheader()
-            writer.writerows({"seed": s, **row} for s, row in zip(seeds, rows, strict=True))
+        write_csv(written[0], ({"seed": s, **row} for s, row in zip(seeds, rows, strict=True)))
         best = {**gait, **goal_summary(rows, dt), "episodes": args.episodes, "seed": args.seed,
                 "seconds": steps * dt, "env_kwargs": kwargs}  # fmt: skip
         written[1].write_text(json.dumps(best, indent=2))

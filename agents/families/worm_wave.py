@@ -10,7 +10,6 @@ grid plus a local refinement, used by ``crawl train`` (written to the run dir) a
 
 from __future__ import annotations
 
-import csv
 import json
 import sys
 from pathlib import Path
@@ -21,6 +20,7 @@ from crawl_agents.errors import json_mapping, number
 from crawl_agents.families.base import GaitFamily
 from crawl_agents.gaits import rollout_wave, worm_forward_id
 from crawl_agents.plots import write_heatmap
+from crawl_agents.runfiles import write_csv
 from crawl_env import entry_of
 from crawl_env.bodies.worm import WormBody
 from crawl_env.tasks.forward import Forward
@@ -157,10 +157,7 @@ class WormWave(GaitFamily):
         out.mkdir(parents=True, exist_ok=True)
         written = [out / f"worm_wave_{name}" for name in ("grid.csv", "grid.png", "best.json")]
         rows = grid_search(omegas, ks, seconds, kwargs)
-        with open(written[0], "w", newline="") as stream:
-            writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        write_csv(written[0], rows)
         best = {**best_row(rows), "seconds": seconds, "env_kwargs": kwargs}
         best["refined"] = refine(best, sorted(set(omegas)), sorted(set(ks)), seconds, kwargs)
         written[2].write_text(json.dumps(best, indent=2))

@@ -42,7 +42,8 @@ import numpy as np
 
 from crawl_agents.errors import CommandParser
 from crawl_agents.paper.cycles import fit_power, observed_orders
-from crawl_agents.paper.theory import select, write_csv
+from crawl_agents.paper.theory import select
+from crawl_agents.runfiles import write_csv
 from crawl_env.physics.sheet.finite import FAILED, build_sheet
 from crawl_env.physics.sheet.linear import SheetParams
 from crawl_env.physics.substrate import Cylinder, Gradient, Plane, Sphere, Substrate
@@ -575,7 +576,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     figure = Path(args.figure) if args.figure else out / "curvature.png"
     figure.parent.mkdir(parents=True, exist_ok=True)
     rows = run(QUICK if args.quick else CurvatureSettings())
-    write_csv(rows, out / "curvature.csv")
+    write_csv(out / "curvature.csv", rows)
     text = tables(rows)
     (out / "tables.md").write_text(text.lstrip() + "\n")
     plot(rows, figure)

@@ -23,7 +23,6 @@ and relax); ``--inchworm`` prints its speed in ``crawl_env/Sheet-v0``.
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,7 +30,7 @@ import numpy as np
 
 from crawl_agents.errors import CommandParser, number
 from crawl_agents.gaits import rollout_inchworm
-from crawl_agents.runfiles import wrote
+from crawl_agents.runfiles import write_csv, wrote
 from crawl_env.physics.sheet.finite import build_sheet
 from crawl_env.physics.sheet.linear import SheetParams
 
@@ -108,10 +107,7 @@ def _write(out_dir: Path, rows: list[dict]) -> None:
     import matplotlib.pyplot as plt
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    with open(out_dir / "example1.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(out_dir / "example1.csv", rows)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
     titles = {
         "a": "(a) one band contracts, friction homogeneous",

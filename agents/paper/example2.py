@@ -9,13 +9,12 @@ Sweeps ``omega`` at ``k = 2 pi`` and ``k`` at ``omega = 2 pi`` of the travelling
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
 from crawl_agents.errors import CommandParser, number
 from crawl_agents.gaits import rollout_wave
-from crawl_agents.runfiles import wrote
+from crawl_agents.runfiles import write_csv, wrote
 
 OMEGAS = tuple(math.pi * w for w in (0.25, 0.5, 1, 2, 3, 4, 6, 8, 10, 12, 16))
 WAVE_NUMBERS = tuple(math.pi * k for k in (0.25, 0.5, 1, 1.5, 2, 2.5, 3, 4, 6, 8))
@@ -72,10 +71,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     rows = sweep(args.seconds)
-    with open(args.out / "example2.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(args.out / "example2.csv", rows)
     plot(rows, args.out / "example2.png")
     best = max(rows, key=lambda r: r["displacement"])
     print(

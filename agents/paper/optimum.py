@@ -14,7 +14,6 @@ against ``max_moment / bend_stiffness``. Writes ``optimum_vs_K.csv``,
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -24,7 +23,7 @@ from crawl_agents import optimize
 from crawl_agents.errors import CommandParser
 from crawl_agents.families.worm_wave import best_gait, speed_over
 from crawl_agents.gaits import worm_forward_id
-from crawl_agents.runfiles import wrote
+from crawl_agents.runfiles import write_csv, wrote
 
 K_VALUES = (1.5, 2.0, 3.0, 5.0, 10.0, 20.0, 40.0, 100.0)
 MOMENTS = (0.25, 0.5, 1.0, 1.5, 2.0)
@@ -64,13 +63,6 @@ def study(env_kwargs: dict, seconds: float) -> dict:
         "sine_u_over_c": speed_over(sine, seconds, env_kwargs) / (sine["omega"] / sine["k"]),
         "verify": optimum["verify_relative_change"],
     }
-
-
-def write_csv(path: Path, rows: list[dict]) -> None:
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def plot(by_k: list[dict], by_moment: list[dict], path: Path) -> None:

@@ -20,8 +20,7 @@ import numpy as np
 
 from crawl_agents.errors import CommandParser
 from crawl_agents.paper.cycles import fit_power
-from crawl_agents.paper.optimum import write_csv
-from crawl_agents.runfiles import wrote
+from crawl_agents.runfiles import write_csv, wrote
 from crawl_env.physics.substrate import (
     Cylinder,
     Gradient,

@@ -38,7 +38,6 @@ the contraction held over each control step) and in space (``nx = ny``).
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -57,6 +56,7 @@ from crawl_agents.paper.cycles import (
     period_sweep,
     phase_sweep,
 )
+from crawl_agents.runfiles import write_csv
 
 
 @dataclass(frozen=True)
@@ -188,15 +188,6 @@ def tables(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
-def write_csv(rows: list[dict], path: Path) -> None:
-    """Every row; a column a sweep does not have is left empty."""
-    fields = list(dict.fromkeys(key for row in rows for key in row))
-    with open(path, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=fields)
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def plot(rows: list[dict], path: Path) -> None:
     """Six panels: d against phi, e, T and nu; Example 1 (b); the convergence study."""
     import matplotlib
@@ -267,7 +258,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = run(QUICK if args.quick else TheorySettings())
-    write_csv(rows, out / "theory.csv")
+    write_csv(out / "theory.csv", rows)  # a column a sweep does not have is left empty
     plot(rows, out / "theory.png")
     bar = bar_cycle_displacement(1e-3, math.pi / 2) / 1e-6
     print(

@@ -44,6 +44,25 @@ def test_a_checkpoint_is_a_complete_set_and_the_previous_set_is_kept(tmp_path):
     assert [d.name for d, _ in runfiles.checkpoint_sets(run_dir)] == ["checkpoint.prev"]
 
 
+def test_write_csv_takes_every_column_and_never_leaves_a_torn_table(tmp_path):
+    path = tmp_path / "table.csv"
+    runfiles.write_csv(path, [{"a": 1, "b": 2.5}, {"a": 3, "c": "x"}])
+    with open(path, newline="") as stream:
+        assert list(csv.reader(stream)) == [["a", "b", "c"], ["1", "2.5", ""], ["3", "", "x"]]
+    assert path.read_bytes().endswith(b"\r\n")  # the csv module's dialect, as before
+
+    def rows():
+        yield {"a": 4}
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runfiles.write_csv(path, rows())
+    assert path.read_text().startswith("a,b,c")  # the old table, whole
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
+    runfiles.write_csv(path, [], fields=["a", "b"])
+    assert path.read_bytes() == b"a,b\r\n"
+
+
 @pytest.mark.parametrize("seconds, saves", [(0.0, [512]), (1e-6, [128, 256, 384, 512])])
 def test_checkpoints_are_also_written_by_wall_clock(tmp_path, monkeypatch, seconds, saves):
     # with no step-based checkpoints, a wall-clock interval shorter than a rollout saves one
