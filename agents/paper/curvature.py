@@ -1,7 +1,7 @@
 """The flatness condition, tested: the contractile sheet on a cylinder and on a sphere.
 
     crawl paper curvature --out docs/results/curvature \
-        --figure docs/figures/curvature.png   # curvature.csv, tables.md, the figure (~3 min)
+        --figure docs/figures/curvature.png   # curvature.csv, tables.md, the figure (~1 min)
 
 Every run is the finite-strain two-band sheet of
 ``crawl_agents.paper.cycles``, now on a substrate (``SheetParams.substrate``): band ``j``
@@ -175,7 +175,7 @@ def curvature_prediction(cycle: SurfaceCycle) -> float:
 
 @dataclass(frozen=True)
 class CurvatureSettings:
-    """What the script runs (the defaults make the committed tables, ~3 min)."""
+    """What the script runs (the defaults make the committed tables, ~1 min)."""
 
     cells: int = 12
     radius: float = 2.0  # of the amplitude, period and mechanism sweeps

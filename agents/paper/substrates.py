@@ -7,7 +7,7 @@ its substrate's stress-free reset, the paper's wave ``M_i = sin(2 pi t - 2 pi s_
 unless said otherwise. Writes ``gradient.csv``, ``gradient_drift.csv``, ``washboard.csv``,
 ``washboard_amplitude.csv``, ``reciprocal.csv``, ``held_bend.csv``, ``convergence.csv``,
 ``round.csv``, ``twist.csv`` and ``summary.json`` (the fits) to ``--out``, and
-``substrates_*.png`` to ``--figures`` (~15 min on one core).
+``substrates_*.png`` to ``--figures`` (~2 min on one core).
 """
 
 from __future__ import annotations
