@@ -102,7 +102,7 @@ def _residual_loop(calls, path, ground, q, base, moments, weights, c, args, work
     total = 0.0
     for _ in range(calls):
         total += stage_residual(path, ground, q, base, moments, weights, c, l0, k_s, k_b, mu_t,
-                                mu_n, work, gw)  # fmt: skip
+                                mu_n, work, gw, False)  # fmt: skip
     return total
 
 

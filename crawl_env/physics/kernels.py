@@ -30,6 +30,17 @@ def copy_into(src, dst):
         flat_dst[k] = flat_src[k]
 
 
+@njit(cache=True)
+def same_values(a, b):
+    """Whether two C-contiguous arrays of one size hold the same values, element by element
+    (NaN equals nothing)."""
+    flat_a, flat_b = a.reshape(a.size), b.reshape(b.size)
+    for k in range(flat_a.size):
+        if flat_a[k] != flat_b[k]:
+            return False
+    return True
+
+
 # sin and cos of one argument together, as fdlibm computes them for moderate arguments: x =
 # k pi/2 + r by a two-part Cody-Waite reduction (the first 33 bits of pi/2, so k * PIO2_HI is
 # exact for |k| < 2**20, and the rest), then fdlibm's kernel polynomials on |r| <= pi/4

@@ -1,6 +1,6 @@
-"""The shared numba kernels: ``sin_cos`` against the library functions, and the sums of
-plane waves evaluated over many points at once against the same sums point by point (the
-friction fields' likewise: ``test_substrate.py``)."""
+"""The shared numba kernels: ``sin_cos`` against the library functions, the sums of plane
+waves evaluated over many points at once against the same sums point by point (the friction
+fields' likewise: ``test_substrate.py``), and ``same_values``."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from crawl_env.physics.kernels import REDUCTION_MAX, sin_cos
+from crawl_env.physics.kernels import REDUCTION_MAX, same_values, sin_cos
 from crawl_env.physics.substrate import Terrain, _sum_of_modes, sum_of_modes_many
 
 
@@ -68,3 +68,14 @@ def test_the_sum_of_modes_over_many_points_is_the_pointwise_sum_to_the_last_bit(
     rows = 3 if order == 1 else 10
     for i in range(q.shape[0]):
         np.testing.assert_array_equal(out[:rows, i], _sum_of_modes(table, q[i, 0], q[i, 1])[:rows])
+
+
+def test_same_values_compares_every_entry_and_nan_equals_nothing():
+    a = np.arange(6.0).reshape(3, 2)
+    assert same_values(a, a.copy())
+    b = a.copy()
+    b[2, 1] = np.nextafter(b[2, 1], 10.0)
+    assert not same_values(a, b)
+    assert same_values(np.array([0.0]), np.array([-0.0]))
+    a[0, 0] = np.nan
+    assert not same_values(a, a)

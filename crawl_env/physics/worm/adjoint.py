@@ -89,7 +89,7 @@ def _stage_adjoint(X, base, moments, weights, c, prm, lam, grad_m, grad_w, lam_b
     disp, rhs, seg, chord = scratch[1], scratch[2], scratch[7], scratch[8]
     n_nodes = X.shape[0]
     stage_residual(path, ground, X, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, scratch,
-                    gw)  # fmt: skip
+                    gw, False)  # fmt: skip
     stage_matrix(path, ground, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch, gw)
     if not factor_worm(ab, piv):
         stage_matrix(path, ground, X, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ab, scratch,

@@ -48,6 +48,7 @@ from crawl_env.physics.worm.surface import (
     MODES_,
     W_,
     X_,
+    measured_residual,
     surface_residual,
     surface_scratch,
 )
@@ -152,14 +153,22 @@ def flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
 
 @njit(cache=True, inline="always")
 def stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work,
-                   gw):  # fmt: skip
+                   gw, measured):  # fmt: skip
     """``flat_residual`` on the substrate's path (``ground``): on flat, uniform ground (``ground``
-    None) the flat one itself; with a field, the flat one with the weights ``w_i m(x_i)``."""
+    None) the flat one itself; with a field, the flat one with the weights ``w_i m(x_i)``.
+
+    ``measured``: ``gw`` holds the substrate's measurement of this very ``xn`` (the field, or
+    the surface's frames and forces) under these moments and weights, made by the last call;
+    it is used as it is (the same values: the solver's guess is often the point its last
+    residual measured). Ignored on flat, uniform ground."""
     if ground is None:
         return flat_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, work)
     if path == FIELD:
-        field_weights(ground, xn, weights, gw)
+        if not measured:
+            field_weights(ground, xn, weights, gw)
         return flat_residual(xn, base, moments, gw[W_], c, l0, k_s, k_b, mu_t, mu_n, work)
+    if measured:
+        return measured_residual(xn, base, weights, c, mu_t, mu_n, work[0], work[1], gw)
     return surface_residual(xn, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, ground,
                             work[0], work[1], gw)  # fmt: skip
 
@@ -194,7 +203,7 @@ def dense_stage(params, q, base, moments, weights, c, substrate=None, matrix=Tru
     moments = np.asarray(moments, dtype=np.float64)
     weights = np.asarray(weights, dtype=np.float64)
     base = np.ascontiguousarray(base, dtype=np.float64)
-    stage_residual(path, ground, q, base, moments, weights, c, *args, work, gw)
+    stage_residual(path, ground, q, base, moments, weights, c, *args, work, gw, False)
     if not matrix:
         return work[0].copy(), None
     ab = np.empty((2 * n, band_width(BAND, BAND)))

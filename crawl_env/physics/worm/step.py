@@ -75,7 +75,7 @@ import numpy as np
 from numba import njit, prange
 
 from crawl_env.physics.checks import POSITIVE, Int, Real, check_ranges
-from crawl_env.physics.kernels import copy_into, max_abs
+from crawl_env.physics.kernels import copy_into, max_abs, same_values
 from crawl_env.physics.worm.banded import (
     BAND,
     band_width,
@@ -84,13 +84,14 @@ from crawl_env.physics.worm.banded import (
     solve_worm,
 )
 from crawl_env.physics.worm.ground import (
+    FIELD,
     field_weights,
     pack,
     stage_matrix,
     stage_residual,
     stage_scratch,
 )
-from crawl_env.physics.worm.surface import W_, ground_scratch
+from crawl_env.physics.worm.surface import LAST_, W_, ground_scratch
 
 GAMMA = 1.0 - 1.0 / np.sqrt(2.0)  # SDIRK2 (Alexander 1977): L-stable, second order
 RATIO = (1.0 - GAMMA) / GAMMA
@@ -281,7 +282,11 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
 
     The matrix is refactored at the current iterate unless the residual has just fallen by
     more than ``1 / REUSE_RATIO`` (see the module docstring); the first iteration reuses the
-    previous stage's factors when they were made with the same ``c`` (``work[9]``).
+    previous stage's factors when they were made with the same ``c`` (``work[9]``). On a
+    substrate, a guess that is the point the last residual measured (the stage before
+    converged there, as most do) is not measured again: its field, or its surface's frames
+    and forces, are in ``gw`` (``gw[LAST_]`` holds that point), and the residual is the same
+    to the last bit.
 
     Converged when ``max |R| <= tol_abs``; or, after an update, when the residual it leaves
     behind, predicted from the last contraction (``R_k^2 / R_{k-1}``), is below
@@ -299,8 +304,13 @@ def _solve_stage(base, moments, weights, c, prm, xn, ab, piv, work, budget, path
     n_nodes = xn.shape[0]
     previous = 0.0
     for it in range(max_iter + 1):
+        measured = False
+        if ground is not None:  # a substrate's measurement of the guess is reused
+            measured = it == 0 and same_values(xn, gw[LAST_])
+            if not measured:
+                copy_into(xn, gw[LAST_])
         rnorm = stage_residual(path, ground, xn, base, moments, weights, c, l0, k_s, k_b, mu_t,
-                                mu_n, work, gw)  # fmt: skip
+                                mu_n, work, gw, measured)  # fmt: skip
         budget[2] += 1
         if rnorm <= tol_abs:
             return it
@@ -391,6 +401,8 @@ def _advance_one(
     else:  # the field where the worm starts
         field_weights(ground, x, weights, gw)
         w_min = gw[W_].min()
+        if path == FIELD:  # all a field's residual measures
+            copy_into(x, gw[LAST_])
     prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
     budget = np.array([max_step_iterations, 0, 0])
     ticks = 1 << max_halvings  # a nominal substep in units of the smallest one

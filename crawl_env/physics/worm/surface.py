@@ -72,10 +72,11 @@ SEG3_COLS = 7  # a segment: dx, dy, dz, s (blended length), g (ds/dd = g d), tau
 CHORD3_COLS = 9  # a node: t (3, unit, tangent), s and g of the projected chord, d.n, d (3)
 # the per-worm scratch of ``surface_scratch``, by position in its tuple
 X_, J_, H_, N_, DN_, DDN_, M_, SEG_, CHORD_, F_, GN_ = range(11)
-COL_, EXT_, W_, T_, MODES_ = range(11, 16)
+COL_, EXT_, W_, T_, MODES_, LAST_ = range(11, 17)
 # floats per node of X, J, H, n, dn, ddn, the field, the chord, F, g, the weights, a height's
-# third derivatives, a sum of modes; a segment's
-NODE_FLOATS, SEG_FLOATS = 3 + 6 + 12 + 3 + 6 + 12 + 3 + CHORD3_COLS + 3 + 3 + 1 + 4 + 10, SEG3_COLS
+# third derivatives, a sum of modes, the point measured; a segment's
+NODE_FLOATS = 3 + 6 + 12 + 3 + 6 + 12 + 3 + CHORD3_COLS + 3 + 3 + 1 + 4 + 10 + 2
+SEG_FLOATS = SEG3_COLS
 FIXED_FLOATS = 6 * 12 + 36  # the Newton matrix's joint scratch
 
 
@@ -86,8 +87,9 @@ def surface_scratch(n_nodes):
     segments and chords, the 3-D forces ``F``, the normal gradient ``g``, the Newton
     matrix's joint scratch (``surface_matrix._joint_blocks``: per chart column, per pair of
     columns), the nodes' weights times the field (``ground.FIELD``), a height field's third
-    derivatives, the sums of modes of a texture or a terrain at every node): views of one
-    buffer, made once per control interval. ``n_nodes = 0`` gives empty ones (flat, uniform
+    derivatives, the sums of modes of a texture or a terrain at every node, and the point
+    ``q`` all that was measured at, for the solver, NaN until then): views of one buffer,
+    made once per control interval. ``n_nodes = 0`` gives empty ones (flat, uniform
     ground)."""
     n = n_nodes
     gw = np.empty(NODE_FLOATS * n + SEG_FLOATS * max(n - 1, 0) + FIXED_FLOATS)
@@ -122,7 +124,10 @@ def surface_scratch(n_nodes):
     third = gw[o : o + 4 * n].reshape((n, 4))
     o += 4 * n
     modes = gw[o : o + 10 * n].reshape((10, n))
-    return X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, col, ext, weights, third, modes
+    o += 10 * n
+    last = gw[o : o + 2 * n].reshape((n, 2))
+    last[:] = np.nan  # no point measured yet
+    return X, J, H, nrm, dn, ddn, fric, seg, chord, F, gn, col, ext, weights, third, modes, last
 
 
 def ground_scratch(ground, n_nodes):
@@ -326,8 +331,16 @@ def surface_residual(q, base, moments, weights, c, l0, k_s, k_b, mu_t, mu_n, gro
     """Measure ``q`` into ``gw`` and set ``res = K(q)(q - base) - c Q(q)``, ``disp = q -
     base``; returns ``max |res|``."""
     measure_surface(q, l0, ground, gw)
+    surface_forces(gw[SEG_], gw[CHORD_], gw[N_], moments, l0, k_s, k_b, gw[F_], gw[GN_])
+    return measured_residual(q, base, weights, c, mu_t, mu_n, res, disp, gw)
+
+
+@njit(cache=True)
+def measured_residual(q, base, weights, c, mu_t, mu_n, res, disp, gw):
+    """``surface_residual`` at the ``q`` it measured last into ``gw``, from what it measured
+    there (the frames, chords, field and internal forces depend on ``q`` and the moments
+    only): the same values, without measuring ``q`` again."""
     J, dn, F, gn = gw[J_], gw[DN_], gw[F_], gw[GN_]
-    surface_forces(gw[SEG_], gw[CHORD_], gw[N_], moments, l0, k_s, k_b, F, gn)
     for i in range(q.shape[0]):
         for b in range(2):
             disp[i, b] = q[i, b] - base[i, b]

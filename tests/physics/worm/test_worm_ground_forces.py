@@ -1,6 +1,7 @@
 """The worm's forces on a surface and with a friction field: they sum to zero, the elastic
 ones are the energy's gradient, the moments twist the body as stated, and the Newton matrix
-is the Jacobian of the stage residual; on the plane the surface kernels are the flat ones."""
+is the Jacobian of the stage residual; on the plane the surface kernels are the flat ones; a
+residual from the measurement the last one made is the fresh one."""
 
 from __future__ import annotations
 
@@ -21,7 +22,14 @@ from crawl_env.physics.substrate import (
     Washboard,
 )
 from crawl_env.physics.worm.banded import BAND, band_width, from_band
-from crawl_env.physics.worm.ground import dense_stage, stage_scratch, surface_force_terms
+from crawl_env.physics.worm.ground import (
+    dense_stage,
+    pack,
+    stage_matrix,
+    stage_residual,
+    stage_scratch,
+    surface_force_terms,
+)
 from crawl_env.physics.worm.step import WormParams, straight_positions
 from crawl_env.physics.worm.surface import surface_residual, surface_scratch
 from crawl_env.physics.worm.surface_matrix import surface_newton_matrix
@@ -173,3 +181,31 @@ def test_on_the_plane_the_surface_kernels_are_the_flat_ones(field):
     res3, jac3 = surface_kernels_on(substrate, q, base, m, weights, 0.003)
     np.testing.assert_allclose(res3, res, atol=1e-14 * np.abs(res).max())
     np.testing.assert_allclose(jac3, jac, atol=1e-13 * np.abs(jac).max())
+
+
+@pytest.mark.parametrize("surface, field", CASES)
+def test_a_residual_from_the_last_measurement_is_the_fresh_one_bit_for_bit(surface, field):
+    """The solver measures a substrate at a stage's guess only when its last residual did not
+    (``stage_residual(..., measured=True)``): with another base and coefficient, the same
+    residual and, after it, the same Newton matrix as a fresh measurement, to the last bit."""
+    substrate = Substrate(FIELDS[field] if field else Gradient(slope=0.0),
+                          SURFACES.get(surface, Plane()))  # fmt: skip
+    path, ground = pack(substrate)
+    q, m = bent_worm(15, 0.4), moments(16)
+    rng = np.random.default_rng(17)
+    bases = [q + 0.2 * L0 * rng.standard_normal(q.shape) for _ in range(2)]
+    weights = rng.uniform(0.2, 1.0, P.n_nodes)
+    args = (P.rest_length, P.stretch_stiffness, P.bend_stiffness, P.mu_t, P.mu_n)
+    n = P.n_nodes
+    results = []
+    for measured in (False, True):
+        work, gw = stage_scratch(n), surface_scratch(n)
+        if measured:  # the last residual measured q, at another base and coefficient
+            stage_residual(path, ground, q, bases[0], m, weights, 0.002, *args, work, gw, False)
+        norm = stage_residual(path, ground, q, bases[1], m, weights, 0.003, *args, work, gw,
+                              measured)  # fmt: skip
+        ab = np.empty((2 * n, band_width(BAND, BAND)))
+        stage_matrix(path, ground, q, m, weights, 0.003, *args, ab, work, gw)
+        results.append((norm, work[0].copy(), ab))
+    (norm, res, ab), (norm2, res2, ab2) = results
+    assert norm2 == norm and np.array_equal(res2, res) and np.array_equal(ab2, ab)
