@@ -155,26 +155,27 @@ def _sum_of_modes(table, qx, qy):
 @njit(cache=True)
 def sum_of_modes_many(table, q, out, order):
     """``out[:, i] = _sum_of_modes(table, q_i)`` for every row of ``q: (n, 2)``, ``out: (10,
-    n)`` (``order = 1``: the first three rows only), the same values to the last bit: the
-    sines and cosines of a point's modes in one loop, which vectorises (the solver's texture
-    and terrain), then the sums, in the same order."""
+    n)`` (``order = 1``: the first three rows only), the same values to the last bit: a
+    point's phases in one loop, their sines and cosines in another, which vectorises (the
+    solver's texture and terrain), then the sums, in the same order."""
     n, n_modes = q.shape[0], table.shape[0]
-    columns = np.empty((6, n_modes))
+    columns = np.empty((7, n_modes))
     for j in range(n_modes):
         for d in range(4):
             columns[d, j] = table[j, d]
-    kx, ky, phi, a, sn, cs = columns
+    kx, ky, phi, a, sn, cs, phase = columns
     for i in range(n):
         qx, qy = q[i, 0], q[i, 1]
         inside = True
         for j in range(n_modes):
-            inside &= abs(kx[j] * qx + ky[j] * qy + phi[j]) <= REDUCTION_MAX
+            phase[j] = kx[j] * qx + ky[j] * qy + phi[j]
+            inside &= abs(phase[j]) <= REDUCTION_MAX
         if inside:
             for j in range(n_modes):
-                sn[j], cs[j] = reduced_sin_cos(kx[j] * qx + ky[j] * qy + phi[j])
+                sn[j], cs[j] = reduced_sin_cos(phase[j])
         else:
             for j in range(n_modes):
-                sn[j], cs[j] = sin_cos(kx[j] * qx + ky[j] * qy + phi[j])
+                sn[j], cs[j] = sin_cos(phase[j])
         f, fx, fy, fxx, fxy, fyy = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         fxxx, fxxy, fxyy, fyyy = 0.0, 0.0, 0.0, 0.0
         if order == 1:
