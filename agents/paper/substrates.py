@@ -36,6 +36,8 @@ from crawl_env.physics.worm.step import FAILED, WormParams, step
 from crawl_env.physics.worm.wave import held_wave
 
 ISOTROPIC = WormParams(mu_t=1.0, mu_n=1.0)
+# the same worm, Newton to 1e-10 (1e-4 by default) and four times the substeps
+REFINED = WormParams(mu_t=1.0, mu_n=1.0, newton_tol=1e-10, n_substeps=16)
 PAPER = WormParams()
 MIRROR = np.array([-1.0, 1.0])
 SLOPES = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
@@ -182,25 +184,28 @@ def reciprocal_rows(amplitude: float = 0.3, cycles: int = 3) -> list[dict]:
     """The front half bent back and forth, ``M_i = A sin(omega t)`` for ``s_i < L/2``, under
     isotropic friction: the displacement over the last of ``cycles`` cycles on the ratchet,
     the mirrored ratchet, the ratchet with the worm mirrored, the washboard and flat
-    ground."""
-    params = ISOTROPIC
-    front = (params.arc_length[1:-1] < 0.5 * params.length).astype(float)
+    ground, and on the ratchet again with the solver refined (``REFINED``: is the
+    displacement the ODE's, not the step's?)."""
+    front = (ISOTROPIC.arc_length[1:-1] < 0.5 * ISOTROPIC.length).astype(float)
     ratchet = Substrate(surface=Ratchet())
+    x0 = resting_positions(ISOTROPIC, ratchet)
+    mirrored_x0 = resting_positions(ISOTROPIC, ratchet.mirrored()) * MIRROR
     cases = {
-        "ratchet": (ratchet, 1.0, None),
-        "mirrored_ratchet": (ratchet.mirrored(), 1.0, resting_positions(params, ratchet)),
-        "mirrored_worm": (ratchet, -1.0, resting_positions(params, ratchet.mirrored()) * MIRROR),
-        "washboard": (Substrate(surface=Washboard()), 1.0, None),
-        "flat": (Substrate(), 1.0, None),
+        "ratchet": (ratchet, 1.0, None, ISOTROPIC),
+        "mirrored_ratchet": (ratchet.mirrored(), 1.0, x0, ISOTROPIC),
+        "mirrored_worm": (ratchet, -1.0, mirrored_x0, ISOTROPIC),
+        "washboard": (Substrate(surface=Washboard()), 1.0, None, ISOTROPIC),
+        "flat": (Substrate(), 1.0, None, ISOTROPIC),
+        "ratchet_refined": (ratchet, 1.0, None, REFINED),
     }
     rows = []
     for omega in OMEGAS:
-        per = int(round(2 * math.pi / omega / params.dt))
-        t = (np.arange(cycles * per) + 0.5) * params.dt
+        per = int(round(2 * math.pi / omega / ISOTROPIC.dt))
+        t = (np.arange(cycles * per) + 0.5) * ISOTROPIC.dt
         moments = amplitude * np.sin(omega * t)[:, None] * front
         row = {"omega": omega}
-        for name, (substrate, sign, x0) in cases.items():
-            x = centroid(run(params, substrate, sign * moments, x0))[:, 0]
+        for name, (substrate, sign, start, params) in cases.items():
+            x = centroid(run(params, substrate, sign * moments, start))[:, 0]
             row[name] = x[-1] - x[-1 - per]
         rows.append(row)
     return rows
@@ -269,7 +274,7 @@ def orders(errors: np.ndarray) -> list[float]:
 def summary(results: dict) -> dict:
     """The fits the page quotes."""
     grad, wash, twist = results["gradient"], results["washboard"], results["twist"]
-    held = results["held_bend"]
+    held, rec = results["held_bend"], results["reciprocal"]
     slopes, disp = column(grad, "slope"), column(grad, "displacement")
     linear, quadratic = np.linalg.lstsq(np.stack([slopes, slopes**2], 1), disp, rcond=None)[0]
     by_substrate = {}
@@ -295,6 +300,9 @@ def summary(results: dict) -> dict:
         "convergence_orders": by_substrate,
         "round_exponents": rounds,
         "gradient_y_exponent": fit_power(slopes, column(grad, "y_displacement"))[0],
+        "reciprocal_refined_relative_max": float(
+            np.abs(1.0 - column(rec, "ratchet") / column(rec, "ratchet_refined")).max()
+        ),
         "held_bend_washboard_speed": (held[-1]["washboard"] - held[-11]["washboard"]) / 10.0,
         "held_bend_ratchet_last_10s": held[-1]["ratchet"] - held[-11]["ratchet"],
         "held_bend_flat_max": float(np.abs(column(held, "flat")).max()),
@@ -365,7 +373,7 @@ def plots(results: dict, fits: dict, folder: Path) -> list[Path]:
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
     w = [r["omega"] for r in rec]
     for key, style in (("ratchet", "o-"), ("mirrored_ratchet", "x"), ("mirrored_worm", "s--"),
-                       ("washboard", "^-")):  # fmt: skip
+                       ("washboard", "^-"), ("ratchet_refined", "+")):  # fmt: skip
         a.plot(w, [r[key] for r in rec], style, mfc="none", label=key.replace("_", " "))
     a.set_xscale("log")
     a.set_yscale("symlog", linthresh=1e-5)

@@ -1,6 +1,7 @@
 """The worm on real ground: flat, uniform ground is the flat solver; what symmetry keeps
-still on a washboard and a cylinder; mirror images; the stress-free reset; a friction
-field's invariant; convergence to solve_ivp; round surfaces become the plane."""
+still on a washboard and a cylinder; mirror images; a reciprocal cycle on the ratchet; the
+stress-free reset; a friction field's invariant; convergence to solve_ivp; round surfaces
+become the plane."""
 
 from __future__ import annotations
 
@@ -168,6 +169,27 @@ def test_the_mirrored_ratchet_moves_a_worm_as_the_ratchet_does():
     mirrored = trajectory(SMALL, ratchet.mirrored(), reciprocal, track[0])
     np.testing.assert_allclose(mirrored[:, :, 0], track[:, :, 0], atol=1e-12)
     assert abs(track[-1, :, 0].mean() - track[0, :, 0].mean()) > 1e-6
+
+
+@pytest.mark.parametrize("omega, sign", [(math.pi / 4, -1.0), (math.pi, 1.0)],
+                         ids=["slow-backward", "fast-forward"])  # fmt: skip
+def test_a_reciprocal_cycle_moves_the_worm_on_the_ratchet_as_the_converged_ode_does(omega, sign):
+    """The page's reciprocal cycle (the paper's worm, the front half bent back and forth,
+    isotropic friction, the third cycle): its displacements are small (1e-5 to 1e-4 L) and
+    change sign with the frequency; they are the ODE's, not the solver's, for a Newton
+    tolerance of 1e-10 and four times the substeps agree to within 1%."""
+    ratchet = Substrate(surface=Ratchet())
+    shifts = []
+    for params in (WormParams(mu_t=1.0, mu_n=1.0),
+                   WormParams(mu_t=1.0, mu_n=1.0, newton_tol=1e-10, n_substeps=16)):  # fmt: skip
+        front = params.arc_length[1:-1] < 0.5 * params.length
+        per = int(round(2 * math.pi / omega / params.dt))
+        t = (np.arange(3 * per) + 0.5) * params.dt
+        x = trajectory(params, ratchet, 0.3 * np.sin(omega * t)[:, None] * front)[:, :, 0]
+        shifts.append(x[-1].mean() - x[-1 - per].mean())
+    default, refined = shifts
+    assert np.sign(refined) == sign and 1e-6 < abs(refined) < 1e-3
+    assert abs(default - refined) <= 0.01 * abs(refined)
 
 
 def test_a_held_bend_slides_the_worm_along_a_washboard_but_not_on_flat_ground():
