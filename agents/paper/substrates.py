@@ -5,9 +5,9 @@
 Physics only (``crawl_env.physics`` directly, no env): the paper's worm (``n = 20``) from
 its substrate's stress-free reset, the paper's wave ``M_i = sin(2 pi t - 2 pi s_i)``
 unless said otherwise. Writes ``gradient.csv``, ``gradient_drift.csv``, ``washboard.csv``,
-``washboard_amplitude.csv``, ``reciprocal.csv``, ``held_bend.csv``, ``convergence.csv``,
-``round.csv``, ``twist.csv`` and ``summary.json`` (the fits) to ``--out``, and
-``substrates_*.png`` to ``--figures`` (~2 min on one core).
+``washboard_amplitude.csv``, ``reciprocal.csv``, ``held_bend.csv``, ``ratchet_wave.csv``,
+``convergence.csv``, ``round.csv``, ``twist.csv`` and ``summary.json`` (the fits) to
+``--out``, and ``substrates_*.png`` to ``--figures`` (~2 min on one core).
 """
 
 from __future__ import annotations
@@ -122,6 +122,25 @@ def held_bend_rows(amplitude: float = 0.3, seconds: float = 20.0) -> list[dict]:
                                     ("flat", Plane()))}  # fmt: skip
     return [{"t": k * params.dt, **{name: x[k] - x[0] for name, x in tracks.items()}}
             for k in range(0, steps + 1, per)]  # fmt: skip
+
+
+RATCHET_SUBSTEPS = (8, 16, 32, 64)
+
+
+def ratchet_wave_rows(seconds: float = 10.0) -> list[dict]:
+    """The paper's wave on the ratchet (paper friction), the centroid's ``x`` every 0.5 s:
+    with the default solver (``default``: 4 substeps, Newton to 1e-4), and with 8 to 64
+    substeps and Newton to 1e-10 (``substeps_N``)."""
+    solvers = {"default": PAPER}
+    solvers.update({f"substeps_{n}": WormParams(n_substeps=n, newton_tol=1e-10)
+                    for n in RATCHET_SUBSTEPS})  # fmt: skip
+    ratchet = Substrate(surface=Ratchet())
+    moments = paper_wave(PAPER, seconds)
+    tracks = {name: centroid(run(params, ratchet, moments))[:, 0]
+              for name, params in solvers.items()}  # fmt: skip
+    per = int(round(0.5 / PAPER.dt))
+    return [{"t": k * PAPER.dt, **{name: x[k] - x[0] for name, x in tracks.items()}}
+            for k in range(0, len(moments) + 1, per)]  # fmt: skip
 
 
 def gradient_drift_rows(g: float = 0.5, seconds: float = 4.0) -> list[dict]:
@@ -275,6 +294,7 @@ def summary(results: dict) -> dict:
     """The fits the page quotes."""
     grad, wash, twist = results["gradient"], results["washboard"], results["twist"]
     held, rec = results["held_bend"], results["reciprocal"]
+    ratchet, reference = results["ratchet_wave"], f"substeps_{RATCHET_SUBSTEPS[-1]}"
     slopes, disp = column(grad, "slope"), column(grad, "displacement")
     linear, quadratic = np.linalg.lstsq(np.stack([slopes, slopes**2], 1), disp, rcond=None)[0]
     by_substrate = {}
@@ -302,6 +322,13 @@ def summary(results: dict) -> dict:
         "gradient_y_exponent": fit_power(slopes, column(grad, "y_displacement"))[0],
         "reciprocal_refined_relative_max": float(
             np.abs(1.0 - column(rec, "ratchet") / column(rec, "ratchet_refined")).max()
+        ),
+        "ratchet_wave_default_error_max": float(
+            np.abs(column(ratchet, "default") - column(ratchet, reference)).max()
+        ),
+        "ratchet_wave_default_error_end": abs(ratchet[-1]["default"] - ratchet[-1][reference]),
+        "ratchet_wave_substeps_32_error_max": float(
+            np.abs(column(ratchet, "substeps_32") - column(ratchet, reference)).max()
         ),
         "held_bend_washboard_speed": (held[-1]["washboard"] - held[-11]["washboard"]) / 10.0,
         "held_bend_ratchet_last_10s": held[-1]["ratchet"] - held[-11]["ratchet"],
@@ -369,8 +396,8 @@ def plots(results: dict, fits: dict, folder: Path) -> list[Path]:
           title=f"slope {fits['washboard_amplitude_exponent']:.2f}")  # fmt: skip
     save(fig, "substrates_washboard.png")
 
-    rec, held = results["reciprocal"], results["held_bend"]
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
+    rec, held, rw = results["reciprocal"], results["held_bend"], results["ratchet_wave"]
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 3.8), constrained_layout=True)
     w = [r["omega"] for r in rec]
     for key, style in (("ratchet", "o-"), ("mirrored_ratchet", "x"), ("mirrored_worm", "s--"),
                        ("washboard", "^-"), ("ratchet_refined", "+")):  # fmt: skip
@@ -385,6 +412,13 @@ def plots(results: dict, fits: dict, folder: Path) -> list[Path]:
     b.set(xlabel="t", ylabel="centroid displacement (L)",
           title="front half held bent (constant moments)")  # fmt: skip
     b.legend(fontsize=7)
+    for key in rw[0]:
+        if key != "t":
+            c.plot([r["t"] for r in rw], [r[key] for r in rw], "-" if key == "default" else "--",
+                   label=key.replace("_", " "))  # fmt: skip
+    c.set(xlabel="t", ylabel="centroid displacement (L)",
+          title="the paper's wave on the ratchet, by substeps")  # fmt: skip
+    c.legend(fontsize=7)
     save(fig, "substrates_reciprocal.png")
 
     conv, rnd, tw = results["convergence"], results["round"], results["twist"]
@@ -412,6 +446,7 @@ EXPERIMENTS = {
     "washboard_amplitude": washboard_amplitude_rows,
     "reciprocal": reciprocal_rows,
     "held_bend": held_bend_rows,
+    "ratchet_wave": ratchet_wave_rows,
     "convergence": convergence_rows,
     "round": round_rows,
     "twist": twist_rows,

@@ -1,6 +1,6 @@
 """The worm on real ground: flat, uniform ground is the flat solver; what symmetry keeps
-still on a washboard and a cylinder; mirror images; a reciprocal cycle on the ratchet; the
-stress-free reset; a friction field's invariant; convergence to solve_ivp; round surfaces
+still on a washboard and a cylinder; mirror images; a reciprocal cycle and the paper's wave
+on the ratchet; the stress-free reset; a friction field's invariant; convergence to solve_ivp; round surfaces
 become the plane."""
 
 from __future__ import annotations
@@ -190,6 +190,19 @@ def test_a_reciprocal_cycle_moves_the_worm_on_the_ratchet_as_the_converged_ode_d
     default, refined = shifts
     assert np.sign(refined) == sign and 1e-6 < abs(refined) < 1e-3
     assert abs(default - refined) <= 0.01 * abs(refined)
+
+
+def test_the_paper_wave_on_the_ratchet_converges_as_the_substeps_grow():
+    """The paper's worm and wave on the default ratchet slip over its teeth in events whose
+    timing the step moves (the default's centroid lags a converged one by up to a tenth of
+    L, the page's ``ratchet_wave.csv``); with 32 and 64 substeps the trajectories agree."""
+    ratchet = Substrate(surface=Ratchet())
+    centroids = []
+    for n in (32, 64):
+        params = WormParams(n_substeps=n, newton_tol=1e-10)
+        centroids.append(trajectory(params, ratchet, wave(params, 4.0))[:, :, 0].mean(axis=1))
+    assert abs(centroids[1][-1] - centroids[1][0]) > 0.3  # it crawls
+    assert np.abs(centroids[0] - centroids[1]).max() < 2e-3
 
 
 def test_a_held_bend_slides_the_worm_along_a_washboard_but_not_on_flat_ground():
