@@ -1,7 +1,7 @@
 """The worm on real ground: flat, uniform ground is the flat solver; what symmetry keeps
 still on a washboard and a cylinder; mirror images; a reciprocal cycle and the paper's wave
-on the ratchet; the stress-free reset; a friction field's invariant; convergence to solve_ivp; round surfaces
-become the plane."""
+on the ratchet; the sphere's bottom pole; the stress-free reset; a friction field's
+invariant; convergence to solve_ivp; round surfaces become the plane."""
 
 from __future__ import annotations
 
@@ -203,6 +203,23 @@ def test_the_paper_wave_on_the_ratchet_converges_as_the_substeps_grow():
         centroids.append(trajectory(params, ratchet, wave(params, 4.0))[:, :, 0].mean(axis=1))
     assert abs(centroids[1][-1] - centroids[1][0]) > 0.3  # it crawls
     assert np.abs(centroids[0] - centroids[1]).max() < 2e-3
+
+
+def test_a_worm_that_crawls_to_the_sphere_s_bottom_pole_fails_there_and_keeps_its_state():
+    """The stereographic chart covers the sphere but its bottom pole (``|q| -> inf``): the
+    paper's wave takes the worm over a small sphere to it, and there the step fails
+    (flagged, the state kept and finite) instead of returning a wrong or NaN state."""
+    radius = 0.3
+    sphere = Substrate(surface=Sphere(radius=radius))
+    x = resting_positions(SMALL, sphere)[None]
+    for m in wave(SMALL, 10.0):
+        new, stats = step(SMALL, x, m[None], substrate=sphere)
+        if stats[0, FAILED]:
+            break
+        x = new
+    assert stats[0, FAILED] and np.array_equal(new, x) and np.isfinite(new).all()
+    polar = 2.0 * np.arctan(np.linalg.norm(x[0], axis=1).max() / (2.0 * radius))
+    assert polar > 0.9 * math.pi  # it failed at the pole, not on the way
 
 
 def test_a_held_bend_slides_the_worm_along_a_washboard_but_not_on_flat_ground():
