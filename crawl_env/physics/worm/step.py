@@ -401,7 +401,7 @@ def _advance_one(
     else:  # the field where the worm starts
         field_weights(ground, x, weights, gw)
         w_min = gw[W_].min()
-        if path == FIELD:  # all a field's residual measures
+        if path == FIELD:  # on a field this is all a residual measures: the first one reuses it
             copy_into(x, gw[LAST_])
     prm = (l0, k_s, k_b, mu_t, mu_n, tol * min(mu_t, mu_n) * w_min * l0, max_iter)
     budget = np.array([max_step_iterations, 0, 0])
