@@ -6,8 +6,8 @@ Physics only (``crawl_env.physics`` directly, no env): the paper's worm (``n = 2
 its substrate's stress-free reset, the paper's wave ``M_i = sin(2 pi t - 2 pi s_i)``
 unless said otherwise. Writes ``gradient.csv``, ``gradient_drift.csv``, ``washboard.csv``,
 ``washboard_amplitude.csv``, ``reciprocal.csv``, ``held_bend.csv``, ``ratchet_wave.csv``,
-``convergence.csv``, ``round.csv``, ``twist.csv`` and ``summary.json`` (the fits) to
-``--out``, and ``substrates_*.png`` to ``--figures`` (~2 min on one core).
+``accuracy.csv``, ``convergence.csv``, ``round.csv``, ``twist.csv`` and ``summary.json``
+(the fits) to ``--out``, and ``substrates_*.png`` to ``--figures`` (~2 min on one core).
 """
 
 from __future__ import annotations
@@ -22,6 +22,8 @@ from crawl_agents.errors import CommandParser
 from crawl_agents.paper.cycles import fit_power
 from crawl_agents.runfiles import write_csv, wrote
 from crawl_env.physics.substrate import (
+    FRICTION_FIELDS,
+    SURFACES,
     Cylinder,
     Gradient,
     Plane,
@@ -29,6 +31,7 @@ from crawl_env.physics.substrate import (
     Sphere,
     Substrate,
     Washboard,
+    as_substrate,
 )
 from crawl_env.physics.worm.ground import converged_trajectory
 from crawl_env.physics.worm.placement import resting_positions
@@ -124,20 +127,24 @@ def held_bend_rows(amplitude: float = 0.3, seconds: float = 20.0) -> list[dict]:
             for k in range(0, steps + 1, per)]  # fmt: skip
 
 
-RATCHET_SUBSTEPS = (8, 16, 32, 64)
+FINER_SUBSTEPS = (8, 16, 32, 64)  # the last is the reference
+REFERENCE = f"substeps_{FINER_SUBSTEPS[-1]}"
+
+
+def solvers() -> dict:
+    """The default solver (``default``: 4 substeps, Newton to 1e-4) and the paper's worm
+    with 8 to 64 substeps and Newton to 1e-10 (``substeps_N``)."""
+    finer = {f"substeps_{n}": WormParams(n_substeps=n, newton_tol=1e-10) for n in FINER_SUBSTEPS}
+    return {"default": PAPER, **finer}
 
 
 def ratchet_wave_rows(seconds: float = 10.0) -> list[dict]:
-    """The paper's wave on the ratchet (paper friction), the centroid's ``x`` every 0.5 s:
-    with the default solver (``default``: 4 substeps, Newton to 1e-4), and with 8 to 64
-    substeps and Newton to 1e-10 (``substeps_N``)."""
-    solvers = {"default": PAPER}
-    solvers.update({f"substeps_{n}": WormParams(n_substeps=n, newton_tol=1e-10)
-                    for n in RATCHET_SUBSTEPS})  # fmt: skip
+    """The paper's wave on the ratchet (paper friction), the centroid's ``x`` every 0.5 s,
+    by solver (``solvers``)."""
     ratchet = Substrate(surface=Ratchet())
     moments = paper_wave(PAPER, seconds)
     tracks = {name: centroid(run(params, ratchet, moments))[:, 0]
-              for name, params in solvers.items()}  # fmt: skip
+              for name, params in solvers().items()}  # fmt: skip
     per = int(round(0.5 / PAPER.dt))
     return [{"t": k * PAPER.dt, **{name: x[k] - x[0] for name, x in tracks.items()}}
             for k in range(0, len(moments) + 1, per)]  # fmt: skip
@@ -230,6 +237,34 @@ def reciprocal_rows(amplitude: float = 0.3, cycles: int = 3) -> list[dict]:
     return rows
 
 
+def preset_names() -> list[str]:
+    """Flat ground and every preset with its defaults that is not flat, uniform ground
+    (the ``Grid`` preset is a uniform 2 x 2 array): the friction fields, then the surfaces."""
+    fields = [name for name in FRICTION_FIELDS if name not in ("uniform", "grid")]
+    return ["flat", *fields, *(name for name in SURFACES if name != "flat")]
+
+
+def accuracy_rows(seconds: float = 5.0) -> list[dict]:
+    """The default step on every preset (``preset_names``), paper friction, the paper's
+    wave for ``seconds``: the centroid's displacement with the finest solver (64 substeps,
+    ``displacement_x, displacement_y``), and the distance of each solver's final centroid
+    from that one's (``default``, ``substeps_8`` .. ``substeps_32``; ``default_max`` the
+    default's largest along the way), all in L."""
+    moments = paper_wave(PAPER, seconds)
+    rows = []
+    for name in preset_names():
+        substrate = as_substrate(name)
+        tracks = {key: centroid(run(params, substrate, moments))
+                  for key, params in solvers().items()}  # fmt: skip
+        reference = tracks.pop(REFERENCE)
+        gap = {key: np.linalg.norm(track - reference, axis=1) for key, track in tracks.items()}
+        shift = reference[-1] - reference[0]
+        rows.append({"substrate": name, "displacement_x": shift[0], "displacement_y": shift[1],
+                     **{key: float(g[-1]) for key, g in gap.items()},
+                     "default_max": float(gap["default"].max())})  # fmt: skip
+    return rows
+
+
 # -- convergence to solve_ivp, round surfaces --------------------------------------------
 
 
@@ -290,11 +325,25 @@ def orders(errors: np.ndarray) -> list[float]:
     return [float(v) for v in np.log2(np.abs(errors[:-1] / errors[1:]))]
 
 
+def accuracy_fits(rows: list[dict]) -> dict:
+    """The default step's final error relative to the displacement, its largest on every
+    preset but the ratchet and the ratchet's, and the order from 8 to 16 substeps."""
+    relative = {r["substrate"]: r["default"] / math.hypot(r["displacement_x"], r["displacement_y"])
+                for r in rows}  # fmt: skip
+    return {
+        "accuracy_default_relative_max": max(v for k, v in relative.items() if k != "ratchet"),
+        "accuracy_ratchet_default_relative": relative["ratchet"],
+        "accuracy_orders": {
+            r["substrate"]: math.log2(r["substeps_8"] / r["substeps_16"]) for r in rows
+        },
+    }
+
+
 def summary(results: dict) -> dict:
     """The fits the page quotes."""
     grad, wash, twist = results["gradient"], results["washboard"], results["twist"]
     held, rec = results["held_bend"], results["reciprocal"]
-    ratchet, reference = results["ratchet_wave"], f"substeps_{RATCHET_SUBSTEPS[-1]}"
+    ratchet, accuracy = results["ratchet_wave"], results["accuracy"]
     slopes, disp = column(grad, "slope"), column(grad, "displacement")
     linear, quadratic = np.linalg.lstsq(np.stack([slopes, slopes**2], 1), disp, rcond=None)[0]
     by_substrate = {}
@@ -324,12 +373,13 @@ def summary(results: dict) -> dict:
             np.abs(1.0 - column(rec, "ratchet") / column(rec, "ratchet_refined")).max()
         ),
         "ratchet_wave_default_error_max": float(
-            np.abs(column(ratchet, "default") - column(ratchet, reference)).max()
+            np.abs(column(ratchet, "default") - column(ratchet, REFERENCE)).max()
         ),
-        "ratchet_wave_default_error_end": abs(ratchet[-1]["default"] - ratchet[-1][reference]),
+        "ratchet_wave_default_error_end": abs(ratchet[-1]["default"] - ratchet[-1][REFERENCE]),
         "ratchet_wave_substeps_32_error_max": float(
-            np.abs(column(ratchet, "substeps_32") - column(ratchet, reference)).max()
+            np.abs(column(ratchet, "substeps_32") - column(ratchet, REFERENCE)).max()
         ),
+        **accuracy_fits(accuracy),
         "held_bend_washboard_speed": (held[-1]["washboard"] - held[-11]["washboard"]) / 10.0,
         "held_bend_ratchet_last_10s": held[-1]["ratchet"] - held[-11]["ratchet"],
         "held_bend_flat_max": float(np.abs(column(held, "flat")).max()),
@@ -436,6 +486,22 @@ def plots(results: dict, fits: dict, folder: Path) -> list[Path]:
     c.set(xlabel="cylinder radius R (L)", ylabel="|turn about the axis| in 2 s (rad)",
           title="the moments' twist, isotropic")  # fmt: skip
     save(fig, "substrates_round.png")
+
+    fig, a = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    counts = [4, *FINER_SUBSTEPS[:-1]]
+    for r in results["accuracy"]:
+        scale = math.hypot(r["displacement_x"], r["displacement_y"])
+        errors = [r["default"], *(r[f"substeps_{n}"] for n in FINER_SUBSTEPS[:-1])]
+        a.loglog(counts, np.array(errors) / scale, "o-" if r["substrate"] != "ratchet" else "s--",
+                 ms=4, label=r["substrate"])  # fmt: skip
+    guide = 1e-3 * (np.array(counts) / 4.0) ** -2.0
+    a.loglog(counts, guide, "k:", lw=1, label="slope -2")
+    a.set_xticks(counts, [str(n) for n in counts])
+    a.set(xlabel="graded substeps (4: the default solver, Newton to 1e-4)",
+          ylabel="final centroid error / displacement",
+          title="the paper's wave for 5 s, against 64 substeps")  # fmt: skip
+    a.legend(fontsize=7, ncol=2)
+    save(fig, "substrates_accuracy.png")
     return paths
 
 
@@ -447,6 +513,7 @@ EXPERIMENTS = {
     "reciprocal": reciprocal_rows,
     "held_bend": held_bend_rows,
     "ratchet_wave": ratchet_wave_rows,
+    "accuracy": accuracy_rows,
     "convergence": convergence_rows,
     "round": round_rows,
     "twist": twist_rows,

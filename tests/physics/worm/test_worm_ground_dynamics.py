@@ -12,6 +12,8 @@ import pytest
 from numba import types
 
 from crawl_env.physics.substrate import (
+    FRICTION_FIELDS,
+    SURFACES,
     Cylinder,
     Gradient,
     Plane,
@@ -22,6 +24,7 @@ from crawl_env.physics.substrate import (
     Terrain,
     Uniform,
     Washboard,
+    as_substrate,
 )
 from crawl_env.physics.worm.ground import FLAT, converged_trajectory, pack, surface_force_terms
 from crawl_env.physics.worm.placement import resting_positions
@@ -333,6 +336,29 @@ def test_the_step_converges_to_solve_ivp_at_second_order(substrate):
     ])  # fmt: skip
     orders = np.log2(errors[:-1] / errors[1:])
     assert np.all((orders > 1.7) & (orders < 2.4)), (errors, orders)
+
+
+# every preset with its defaults that is not flat ground, but the ratchet (above): the
+# Grid preset is a uniform 2 x 2 array
+SMOOTH_PRESETS = sorted({*FRICTION_FIELDS, *SURFACES} - {"uniform", "grid", "flat", "ratchet"})
+
+
+@pytest.mark.parametrize("name", SMOOTH_PRESETS)
+def test_on_every_smooth_preset_the_step_is_second_order_and_the_default_is_close(name):
+    """The paper's wave for 2 s (paper friction): the final centroids with 4 to 32 substeps
+    (Newton to 1e-10) differ by about four times less at each doubling, and the default
+    solver's is within 0.3% of the displacement of the 32-substep one (about 0.1% on each;
+    the full worm for 5 s: docs/results/substrates/accuracy.csv)."""
+    substrate = as_substrate(name)
+    final = {}
+    for n in (4, 8, 16, 32):
+        params = WormParams(n_segments=10, n_substeps=n, newton_tol=1e-10)
+        final[n] = trajectory(params, substrate, wave(params, 2.0))[-1].mean(axis=0)
+    gaps = np.array([np.linalg.norm(final[n] - final[2 * n]) for n in (4, 8, 16)])
+    orders = np.log2(gaps[:-1] / gaps[1:])
+    assert np.all((orders > 1.7) & (orders < 2.3)), (gaps, orders)
+    default = trajectory(SMALL, substrate, wave(SMALL, 2.0)).mean(axis=1)
+    assert np.linalg.norm(default[-1] - final[32]) < 3e-3 * np.linalg.norm(default[-1] - default[0])
 
 
 # -- round surfaces become the plane -------------------------------------------------------
