@@ -386,13 +386,13 @@ def _moment_blocks(J, seg, chord, nrm, dn, i, m, l_min, c, height, col, ext):
             col[k, 6] = xm * dlm + ym * dlp
             col[k, 7] = xp * dlp + yp * dlm
             col[k, 11] = _dot_column(J, row, e, nv0, nv1, nv2, height)
-    for r in range(3):
-        kappa = -cm if r == 0 else (cm + cp if r == 1 else -cp)
-        for s in range(3):
-            for f in range(2):
-                h = 2 * s + f
-                dcm, dcp = col[h, 6], col[h, 7]
-                dkappa = -dcm if r == 0 else (dcm + dcp if r == 1 else -dcp)
-                for e in range(2):
-                    dnrm = _dot_column(J, i - 1 + r, e, col[h, 8], col[h, 9], col[h, 10], height)
-                    ext[r, s, e, f] -= c * (col[2 * r + e, 11] * dkappa + kappa * dnrm)
+    for h in range(6):  # the columns' changes as scalars: the stores below cannot move them
+        dcm, dcp = col[h, 6], col[h, 7]
+        d8, d9, d10 = col[h, 8], col[h, 9], col[h, 10]
+        s, f = h // 2, h % 2
+        for r in range(3):
+            dkappa = -dcm if r == 0 else (dcm + dcp if r == 1 else -dcp)
+            kappa = -cm if r == 0 else (cm + cp if r == 1 else -cp)
+            for e in range(2):
+                dnrm = _dot_column(J, i - 1 + r, e, d8, d9, d10, height)
+                ext[r, s, e, f] -= c * (col[2 * r + e, 11] * dkappa + kappa * dnrm)
