@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from crawl_env.physics.checks import check_real
+from crawl_env.physics.checks import check_int, check_real
 from crawl_env.physics.substrate import SCALE, Gradient, Substrate, Terrain, Texture, Washboard
 
 FAMILIES = ("texture", "gradient", "washboard", "hills")
@@ -39,6 +39,17 @@ def check_length(length: float) -> None:
     presets' range ``[1e-6, 1e6]`` for a worm of that length."""
     low, high = WAVELENGTHS
     check_real("length", length, low=1.0 / (SCALE * low), high=SCALE / high)
+
+
+# the fewest segments whose nodes resolve the shortest wavelength drawn (two segments to it,
+# the nodes' Nyquist limit: ``Substrate.check_resolution``)
+MIN_SEGMENTS = math.ceil(2.0 / WAVELENGTHS[0] - 1e-9)
+
+
+def check_segments(n_segments: int) -> None:
+    """``ValueError`` naming ``n_segments`` if the worm's nodes could not resolve the
+    shortest wavelength a family draws (``MIN_SEGMENTS``)."""
+    check_int("n_segments", n_segments, MIN_SEGMENTS, 200)
 
 
 def pick_family(terrain: str, rng: np.random.Generator) -> str:

@@ -14,7 +14,13 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from crawl_env.bodies.terrain import TERRAINS, check_length, draw_substrate, pick_family
+from crawl_env.bodies.terrain import (
+    TERRAINS,
+    check_length,
+    check_segments,
+    draw_substrate,
+    pick_family,
+)
 from crawl_env.bodies.worm import WormBody, resting_start
 from crawl_env.bodies.worm_config import WORM_RANGES, WormConfig, worm_config
 from crawl_env.physics.checks import Choice, Real, check_ranges
@@ -26,7 +32,7 @@ from crawl_env.physics.worm.step import advance
 FELT_MAX = float(np.finfo(np.float32).max)  # a gradient's multiplier grows without bound
 WORM_TERRAIN_RANGES = {
     **{name: valid for name, valid in WORM_RANGES.items() if name != "substrate"},
-    "terrain": Choice(TERRAINS),
+    "terrain": Choice(TERRAINS, ignore_case=True),
     "terrain_strength": Real(0.0, 1.0, low_open=True),
 }
 
@@ -46,12 +52,15 @@ class WormTerrainConfig(WormConfig):
 
 def worm_terrain_config(terrain: str = "mixed", terrain_strength: float = 1.0, **keywords):
     """The worm's keywords (``worm_config``'s but ``substrate``) and the terrain's, checked
-    against ``WORM_TERRAIN_RANGES`` and resolved (its signature lists them all)."""
+    against ``WORM_TERRAIN_RANGES`` and resolved (its signature lists them all); ``terrain``
+    in any case."""
+    terrain = terrain.lower() if isinstance(terrain, str) else terrain
     check_ranges(WORM_TERRAIN_RANGES, {"terrain": terrain, "terrain_strength": terrain_strength})
     if "substrate" in keywords:
         raise TypeError("worm_terrain_config draws its substrate: it takes no substrate keyword")
     base = worm_config(**keywords)
     check_length(base.params.length)
+    check_segments(base.params.n_segments)
     values = {f.name: getattr(base, f.name) for f in fields(WormConfig)}
     return WormTerrainConfig(**values, terrain=terrain, terrain_strength=float(terrain_strength))
 

@@ -14,9 +14,9 @@ def section(cls, title: str) -> str:
     return text.split("\n## ", 1)[0].strip("\n")
 
 
-def argument_rows(cls, body_class) -> str:
-    """The rows of ``cls``'s ``## Arguments`` table naming keywords of ``body_class`` (each
-    with its continuation lines), in the table's order."""
+def argument_rows(cls, body_class, skip: tuple[str, ...] = ()) -> str:
+    """The rows of ``cls``'s ``## Arguments`` table naming keywords of ``body_class`` but
+    ``skip`` (each with its continuation lines), in the table's order."""
     rows, keep = [], False
     for line in section(cls, "Arguments").splitlines():
         if not line.startswith("|"):
@@ -24,7 +24,7 @@ def argument_rows(cls, body_class) -> str:
         first = line.strip("|").split("|")[0].strip()
         if first:
             names = {name.strip().strip("`") for name in first.split(",")}
-            keep = names <= set(body_keywords(body_class))
+            keep = names <= set(body_keywords(body_class)) - set(skip)
         if keep:
             rows.append(line)
     return "\n".join(rows)

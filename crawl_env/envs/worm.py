@@ -146,7 +146,12 @@ class WormEnv(SingleBodyEnv):
     Each is checked at construction against its range (``crawl_env.bodies.keywords``): a
     value outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that
     suggests the closest. The model is scale-free; choose units in which the dimensional
-    arguments lie in ``[1e-6, 1e6]`` (the defaults are of order one).
+    arguments lie in ``[1e-6, 1e6]`` (the defaults are of order one). Scale-free means the
+    arguments scale together: ``length`` alone changes the worm's dimensionless numbers
+    (``max_moment / (k_s l0^2)``, ``l0 = L / n_segments``, is how far a moment stretches a
+    segment): a much shorter worm under the default moments and stiffnesses stretches by
+    several of its segments in one step, and under strong actions the solver cannot
+    advance it: keep ``max_moment / (k_s l0^2)`` near the default's (0.4).
 
     | Argument           | Default     | Range             | Meaning                               |
     |--------------------|-------------|-------------------|---------------------------------------|
@@ -174,7 +179,11 @@ class WormEnv(SingleBodyEnv):
     | substrate          | None        | None, a preset,   | the ground: a friction field and a    |
     |                    |             | a dict, a         | surface (flat, uniform if None); the  |
     |                    |             | ``Substrate``     | presets' ranges are theirs (lengths   |
-    |                    |             |                   | in the units of ``length``)           |
+    |                    |             |                   | in the units of ``length``), and the  |
+    |                    |             |                   | nodes must resolve it: no wavelength  |
+    |                    |             |                   | below ``2 L / n_segments`` (the       |
+    |                    |             |                   | presets' table and these bounds:      |
+    |                    |             |                   | ``docs/physics/substrates.md``)       |
     | ctrl_cost_weight   | 0.0         | [0, 1e6]          | weight of the squared-action cost     |
     | render_mode        | None        | None, "rgb_array" | ``render()`` returns an RGB array     |
 

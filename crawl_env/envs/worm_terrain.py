@@ -92,11 +92,14 @@ registration's ``max_episode_steps``, or when the implicit solver cannot advance
 ## Arguments
 Each is checked at construction against its range (``crawl_env.bodies.keywords``): a value
 outside is a ``ValueError`` naming it, an unknown keyword a ``TypeError`` that suggests the
-closest. There is no ``substrate`` keyword: the ground is drawn. ``length`` is at least
-5e-6 here, so that the shortest wavelength drawn (0.2 L) stays within the presets' ranges.
+closest. There is no ``substrate`` keyword: the ground is drawn. ``n_segments`` and
+``length`` have narrower ranges than on ``Worm-v0``: the shortest wavelength drawn (0.2 L)
+must span two segments (the nodes' Nyquist limit) and stay within the presets' ranges.
 
 | Argument           | Default     | Range             | Meaning                               |
 |--------------------|-------------|-------------------|---------------------------------------|
+| n_segments         | 20          | 10 .. 200         | segments                              |
+| length             | 1.0         | [5e-6, 1e6]       | body length ``L``                     |
 {body_rows}
 | terrain            | "mixed"     | mixed, texture,   | the family each episode's ground is   |
 |                    |             | gradient,         | drawn from (``bodies.terrain``)       |
@@ -114,5 +117,6 @@ Stepping before ``reset()`` raises ``gymnasium.error.ResetNeeded``.
 """
 
 WormTerrainEnv.__doc__ = MANUAL.format(
-    actions=section(WormEnv, "Action Space"), body_rows=argument_rows(WormEnv, WormTerrainBody)
+    actions=section(WormEnv, "Action Space"),
+    body_rows=argument_rows(WormEnv, WormTerrainBody, skip=("n_segments", "length")),
 )

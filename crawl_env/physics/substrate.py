@@ -566,6 +566,48 @@ def _mirror_modes(table: np.ndarray) -> np.ndarray:
     return mirrored
 
 
+MAX_SLOPE = 1e3  # a surface's steepest slope: its metric's condition number <= 1 + 1e6
+
+
+def _check_slope(surface, slope_per_amplitude: float, signed: bool = True) -> None:
+    """``ValueError`` naming ``amplitude`` if ``surface``'s steepest slope, ``|amplitude|
+    slope_per_amplitude``, exceeds ``MAX_SLOPE`` (steeper walls leave the chart's metric too
+    ill-conditioned for the step's Newton iteration to resolve); ``signed``: the amplitude
+    may be negative."""
+    limit = MAX_SLOPE / slope_per_amplitude
+    if abs(surface.amplitude) > limit:
+        low = f"-{limit:.6g}" if signed else "0"
+        raise ValueError(
+            f"{surface.name} amplitude must be in [{low}, {limit:.6g}] at wavelength "
+            f"{surface.wavelength:g} (a slope of at most {MAX_SLOPE:g}), got {surface.amplitude}"
+        )
+
+
+def _check_nyquist(part, spacing: float) -> None:
+    """``part``'s shortest wavelength (its parameter ``part.wave``, if any) against the
+    nodes' Nyquist limit, two spacings."""
+    if part.wave is not None:
+        why = f"twice the node spacing {spacing:g}: shorter waves fall between the nodes"
+        _check_at_least(part, part.wave, getattr(part, part.wave), 2.0 * spacing, why)
+
+
+def _check_at_least(part, name: str, value: float, low: float, why: str) -> None:
+    if value < low:
+        raise ValueError(f"{part.name} {name} must be >= {low:.6g} ({why}), got {value:g}")
+
+
+def _real_array(name: str, value, shape: str) -> np.ndarray:
+    """``value`` as a float64 array (a copy only where numpy makes one), or a
+    ``ValueError`` naming ``name`` if it is not real numbers of a regular shape."""
+    try:
+        raw = np.asarray(value)
+    except ValueError:  # a ragged sequence
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be {shape}, got {value!r}")
+    return raw.astype(np.float64, copy=False)
+
+
 def _check_modes(seed, wavelength, n_modes, mirror) -> None:
     check_int("seed", seed, 0)
     check_real("wavelength", wavelength, low=1.0 / SCALE, high=SCALE)
@@ -579,6 +621,7 @@ class FrictionField:
 
     kind: int
     name: str
+    wave = None  # the parameter that is the field's shortest wavelength, if one is
 
     def packed(self) -> tuple[int, np.ndarray, np.ndarray]:
         """``(kind, params, table)`` for ``friction_at``."""
@@ -591,6 +634,13 @@ class FrictionField:
     def mirrored(self) -> FrictionField:
         """The field under ``x -> -x``."""
         raise NotImplementedError
+
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        """``ValueError`` naming the parameter if a chain of nodes ``spacing`` apart and
+        ``extent`` long cannot resolve the field, for the friction acts at the nodes only:
+        by default, no wavelength (the parameter ``wave`` names) below two spacings, the
+        nodes' Nyquist limit (as for a wave's ``k_max``)."""
+        _check_nyquist(self, spacing)
 
     def evaluate(self, q) -> tuple[np.ndarray, np.ndarray]:
         """``m: (...)`` and its gradient ``(..., 2)`` at points ``q: (..., 2)``."""
@@ -626,6 +676,7 @@ class Stripes(FrictionField):
     angle: float = 0.0
     kind = STRIPES
     name = "stripes"
+    wave = "period"
 
     def __post_init__(self):
         check_real("period", self.period, low=1.0 / SCALE, high=SCALE)
@@ -677,17 +728,22 @@ class Patches(FrictionField):
 
     def __post_init__(self):
         for name in ("centres", "radii", "multipliers"):  # plain tuples: hashable, comparable
-            values = np.asarray(getattr(self, name), float).tolist()
-            nested = name == "centres"  # (K, 2): a tuple of pairs
+            nested = name == "centres"  # (K, 2): a tuple of pairs (one pair: one patch)
+            shape = "(x, y) pairs of real numbers" if nested else "real numbers, one a patch"
+            values = _real_array(f"patches {name}", getattr(self, name), shape)
+            if nested and values.size % 2:
+                raise ValueError(f"patches centres must be (x, y) pairs, got {self.centres!r}")
+            values = values.reshape(-1, 2).tolist() if nested else values.ravel().tolist()
             object.__setattr__(self, name, tuple(map(tuple, values) if nested else values))
-        table = self.table
-        if not 1 <= table.shape[0] <= 256:
-            raise ValueError(f"patches: 1 to 256 patches, got {table.shape[0]}")
-        for row in table:
-            check_real("centres", row[0], low=-SCALE, high=SCALE)
-            check_real("centres", row[1], low=-SCALE, high=SCALE)
-            check_real("radii", row[2], low=1.0 / SCALE, high=SCALE)
-            check_real("multipliers", math.exp(row[3]), low=1e-3, high=1e3)
+        for x, y in self.centres:
+            check_real("centres", x, low=-SCALE, high=SCALE)
+            check_real("centres", y, low=-SCALE, high=SCALE)
+        for r in self.radii:
+            check_real("radii", r, low=1.0 / SCALE, high=SCALE)
+        for m in self.multipliers:
+            check_real("multipliers", m, low=1e-3, high=1e3)
+        if not 1 <= self.table.shape[0] <= 256:
+            raise ValueError(f"patches: 1 to 256 patches, got {self.table.shape[0]}")
 
     @property
     def table(self) -> np.ndarray:
@@ -710,6 +766,10 @@ class Patches(FrictionField):
         centres = np.asarray(self.centres, dtype=np.float64).reshape(-1, 2) * [-1.0, 1.0]
         return Patches(tuple(map(tuple, centres)), self.radii, self.multipliers)
 
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        why = f"the node spacing {spacing:g} / pi: a narrower patch falls between the nodes"
+        _check_at_least(self, "radii", min(self.radii), spacing / math.pi, why)
+
 
 @dataclass(frozen=True)
 class Texture(FrictionField):
@@ -724,6 +784,7 @@ class Texture(FrictionField):
     mirror: bool = False  # the texture under x -> -x
     kind = TEXTURE
     name = "texture"
+    wave = "wavelength"
 
     def __post_init__(self):
         _check_modes(self.seed, self.wavelength, self.n_modes, self.mirror)
@@ -758,13 +819,16 @@ class Grid(FrictionField):
             object.__setattr__(
                 self, name, tuple(check_real(name, v, low=low, high=SCALE) for v in pair)
             )
-        values = np.array(self.values, dtype=np.float64)  # a copy the caller cannot change
+        values = _real_array("grid values", self.values, "an (nx, ny) array of reals").copy()
         if values.ndim != 2 or min(values.shape) < 2 or max(values.shape) > 4096:
             raise ValueError(
                 f"values must be an (nx, ny) array, 2 to 4096 a side, got {values.shape}"
             )
-        if not (np.all(np.isfinite(values)) and np.all(values > 0)):
-            raise ValueError("values must be finite and > 0")
+        finite = bool(np.all(np.isfinite(values)))
+        if not (finite and values.min() >= 1e-3 and values.max() <= 1e3):
+            got = f"from {values.min():g} to {values.max():g}" if finite else "NaN or inf"
+            # the range of a patch's multiplier
+            raise ValueError(f"grid values must be finite and in [0.001, 1000], got {got}")
         values.flags.writeable = False
         object.__setattr__(self, "values", values)
 
@@ -776,12 +840,17 @@ class Grid(FrictionField):
         x_end = self.origin[0] + (self.values.shape[0] - 1) * self.spacing[0]
         return Grid(self.values[::-1], (-x_end, self.origin[1]), self.spacing)
 
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        why = f"the node spacing {spacing:g}: finer cells fall between the nodes"
+        _check_at_least(self, "spacing", min(self.spacing), spacing, why)
+
 
 class Surface:
     """The chart ``q -> X(q)`` of a surface; subclasses are the presets."""
 
     kind: int
     name: str
+    wave = None  # the parameter that is the surface's shortest wavelength, if one is
 
     def packed(self) -> tuple[int, np.ndarray, np.ndarray]:
         """``(kind, params, table)`` for ``surface_at``."""
@@ -794,6 +863,12 @@ class Surface:
     def mirrored(self) -> Surface:
         """The surface under ``x -> -x`` (``X'(q) = M X(M q)``, ``M`` the mirror)."""
         raise NotImplementedError
+
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        """``ValueError`` naming the parameter if a chain of nodes ``spacing`` apart and
+        ``extent`` long cannot resolve the surface: by default, as
+        ``FrictionField.check_resolution``, no wavelength below two spacings."""
+        _check_nyquist(self, spacing)
 
     def evaluate(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``X: (..., 3)``, ``J: (..., 3, 2)``, ``H: (..., 3, 2, 2)`` at ``q: (..., 2)``."""
@@ -848,9 +923,11 @@ class Washboard(Surface):
     angle: float = 0.0
     kind = WASHBOARD
     name = "washboard"
+    wave = "wavelength"
 
     def __post_init__(self):
         _check_wave(self.amplitude, self.wavelength, self.angle)
+        _check_slope(self, 2.0 * math.pi / self.wavelength)
 
     def packed(self):
         k = 2.0 * math.pi / self.wavelength
@@ -873,10 +950,13 @@ class Ratchet(Surface):
     sharpness: float = 0.7
     kind = RATCHET
     name = "ratchet"
+    wave = "wavelength"
 
     def __post_init__(self):
         _check_wave(self.amplitude, self.wavelength, self.angle)
         check_real("sharpness", self.sharpness, low=0.0, high=0.99, low_open=True)
+        r = self.sharpness  # the steeper face's slope over the amplitude
+        _check_slope(self, r / (1.0 - r) * 2.0 * math.pi / (self.wavelength * math.asin(r)))
 
     def packed(self):
         k = 2.0 * math.pi / self.wavelength
@@ -900,10 +980,14 @@ class Terrain(Surface):
     mirror: bool = False  # the terrain under x -> -x
     kind = TERRAIN
     name = "terrain"
+    wave = "wavelength"
 
     def __post_init__(self):
         _check_modes(self.seed, self.wavelength, self.n_modes, self.mirror)
         check_real("amplitude", self.amplitude, low=0.0, high=SCALE)
+        # the modes' slopes add up to at most sqrt(2 n_modes) amplitude 2 pi / wavelength
+        slope = math.sqrt(2.0 * self.n_modes) * 2.0 * math.pi / self.wavelength
+        _check_slope(self, slope, signed=False)
 
     def packed(self):
         table = _random_modes(self.seed, self.n_modes, self.wavelength, self.amplitude)
@@ -934,6 +1018,10 @@ class Cylinder(Surface):
     def mirrored(self) -> Cylinder:
         return Cylinder(self.radius, _mirror_angle(self.angle))
 
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        why = f"the node spacing {spacing:g}: a segment spans at most a radian of it"
+        _check_at_least(self, "radius", self.radius, spacing, why)
+
 
 @dataclass(frozen=True)
 class Sphere(Surface):
@@ -954,6 +1042,11 @@ class Sphere(Surface):
 
     def mirrored(self) -> Sphere:
         return self
+
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        why = (f"the body's length {extent:g} / pi: at rest it lies within the upper "
+               f"hemisphere, where the stereographic chart is well conditioned")  # fmt: skip
+        _check_at_least(self, "radius", self.radius, extent / math.pi, why)
 
 
 FRICTION_FIELDS = {cls.name: cls for cls in (Uniform, Stripes, Gradient, Patches, Texture, Grid)}
@@ -982,6 +1075,15 @@ class Substrate:
     def mirrored(self) -> Substrate:
         """The substrate under ``x -> -x``."""
         return Substrate(self.friction.mirrored(), self.surface.mirrored())
+
+    def check_resolution(self, spacing: float, extent: float) -> None:
+        """``ValueError`` naming the preset and its parameter if a chain of nodes
+        ``spacing`` apart and ``extent`` long cannot resolve this ground: no friction or
+        height wavelength below two spacings (the nodes' Nyquist limit), no patch radius
+        below ``spacing / pi``, no grid cell below ``spacing``, a cylinder's radius at
+        least ``spacing``, a sphere's at least ``extent / pi``."""
+        self.friction.check_resolution(spacing, extent)
+        self.surface.check_resolution(spacing, extent)
 
     def packed(self) -> tuple:
         """``(friction kind, params, table, surface kind, params, table)`` for the kernels."""

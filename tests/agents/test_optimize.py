@@ -190,7 +190,8 @@ def test_a_stored_lifting_optimum_or_another_worms_is_not_taken(tmp_path, monkey
 # -- on a substrate ------------------------------------------------------------------------
 
 # isotropic friction on ridges along y: flat ground gives exactly zero, the washboard does not
-RIDGES = {"surface": {"kind": "washboard", "amplitude": 0.02, "wavelength": 0.3}}
+# (its wavelength at least two of the 6 segments, which the worm resolves)
+RIDGES = {"surface": {"kind": "washboard", "amplitude": 0.02, "wavelength": 0.4}}
 BOARD = {**SMALL, "friction": "isotropic", "substrate": RIDGES}
 
 

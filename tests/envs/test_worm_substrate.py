@@ -40,9 +40,44 @@ def random_actions(env, steps: int, seed: int = 0) -> np.ndarray:
         ({"surface": "moon"}, "substrate surface kind must be one of"),
         ({"friction": {"kind": "stripes", "contrast": 2.0}}, "substrate: contrast must be"),
         ({"surface": {"kind": "washboard", "amplitud": 0.1}}, "substrate surface 'washboard'"),
-        ({"friction": {"kind": "patches", "radii": "x"}}, "substrate: "),
+        ({"friction": {"kind": "patches", "radii": "x"}}, "substrate: patches radii must be"),
+        ({"friction": {"kind": "patches", "centres": None}}, "substrate: patches centres must"),
+        (
+            {"friction": {"kind": "patches", "multipliers": (1e4,)}},
+            "substrate: multipliers must be finite and in [0.001, 1000.0], got 10000.0",
+        ),
+        ({"friction": {"kind": "grid", "values": [[1, 2], [3]]}}, "substrate: grid values must"),
+        ({"friction": {"kind": "grid", "values": np.full((2, 2), 1j)}}, "substrate: grid values"),
+        (
+            {"friction": {"kind": "grid", "values": np.full((2, 2), 1e300)}},
+            "substrate: grid values must be finite and in [0.001, 1000]",
+        ),
         ({"surface": {"kind": "sphere", "radius": 1e-4}}, "substrate: radius must be"),
-        ({"surface": {"kind": "sphere", "radius": 0.01}}, "substrate: cannot lay a worm"),
+        (
+            {"surface": {"kind": "washboard", "amplitude": 1e6}},
+            "substrate: washboard amplitude must be in [-39.7887, 39.7887]",
+        ),
+        # the nodes must resolve the ground (20 segments: 0.05 L apart)
+        (
+            {"surface": {"kind": "sphere", "radius": 0.16}},
+            "substrate: sphere radius must be >= 0.31831",
+        ),
+        (
+            {"surface": {"kind": "cylinder", "radius": 0.003}},
+            "substrate: cylinder radius must be >= 0.05",
+        ),
+        (
+            {"friction": {"kind": "stripes", "period": 1e-6}},
+            "substrate: stripes period must be >= 0.1",
+        ),
+        ({"friction": {"kind": "texture", "wavelength": 0.09}}, "substrate: texture wavelength"),
+        ({"surface": {"kind": "terrain", "wavelength": 0.09}}, "substrate: terrain wavelength"),
+        ({"friction": {"kind": "patches", "radii": 0.01}}, "substrate: patches radii must be >="),
+        (
+            {"friction": {"kind": "grid", "values": np.ones((2, 2)), "spacing": (0.04, 1.0)}},
+            "substrate: grid spacing must be >= 0.05",
+        ),
+        ({"surface": {"kind": "terrain", "amplitude": 8.0}}, "substrate: cannot lay a worm"),
     ],
 )
 def test_a_bad_substrate_is_a_one_line_value_error_naming_the_keyword(value, message):

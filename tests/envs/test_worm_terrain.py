@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from crawl_env.bodies.terrain import FAMILIES
+from crawl_env.bodies.terrain import FAMILIES, MIN_SEGMENTS, draw_substrate
 from crawl_env.physics.substrate import Gradient, Terrain, Texture, Washboard
 from crawl_env.physics.worm.placement import felt
 from crawl_env.vector import WormTerrainVectorEnv
@@ -102,3 +102,32 @@ def test_terrain_keywords_outside_their_range_are_value_errors_naming_them():
         gym.make(ID, length=4e-6)
     with pytest.raises(TypeError, match="unexpected keyword argument 'substrate'"):
         gym.make(ID, substrate="flat")
+    with pytest.raises(ValueError, match=r"^n_segments must be >= 10 and <= 200, got 9"):
+        gym.make(ID, n_segments=9)
+    assert gym.make(ID, terrain="Hills").unwrapped.body.config.terrain == "hills"
+
+
+def test_every_family_drawn_is_resolved_by_the_coarsest_worm_it_takes():
+    """``MIN_SEGMENTS`` is the fewest segments whose nodes resolve every ground a family
+    draws (``Substrate.check_resolution``), at any strength; one fewer does not resolve all
+    of them."""
+    rng = np.random.default_rng(0)
+    drawn = [
+        draw_substrate(f, s, 1.0, rng) for f in FAMILIES for s in (0.1, 1.0) for _ in range(50)
+    ]
+    for substrate in drawn:
+        substrate.check_resolution(1.0 / MIN_SEGMENTS, 1.0)
+    failures = 0
+    for substrate in drawn:
+        try:
+            substrate.check_resolution(1.0 / (MIN_SEGMENTS - 1), 1.0)
+        except ValueError:
+            failures += 1
+    assert failures > 0
+
+
+def test_the_manual_gives_the_narrower_ranges_of_n_segments_and_length():
+    doc = gym.make(ID).unwrapped.__doc__
+    assert "| n_segments         | 20          | 10 .. 200 " in doc
+    assert "| length             | 1.0         | [5e-6, 1e6] " in doc
+    assert doc.count("| n_segments ") == 1 and doc.count("| length ") == 1

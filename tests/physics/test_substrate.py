@@ -3,6 +3,9 @@ lie on their surfaces with the metrics they claim, and mirroring is the mirror i
 
 from __future__ import annotations
 
+import dataclasses
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -27,6 +30,8 @@ from crawl_env.physics.substrate import (
     friction_at,
     friction_many,
 )
+from crawl_env.physics.worm.placement import resting_positions
+from crawl_env.physics.worm.step import WormParams
 
 FIELDS = [
     Uniform(),
@@ -239,3 +244,93 @@ def test_a_bad_substrate_is_a_value_error_naming_what_is_wrong(value, words):
     with pytest.raises(ValueError, match=None) as error:
         as_substrate(value)
     assert words in str(error.value)
+
+
+# -- what a chain of nodes resolves ----------------------------------------------------------
+
+# (a part with its shortest length set to ``v``, the least ``v`` a chain of nodes ``l0``
+# apart and 1 long resolves)
+RESOLUTION_BOUNDS = {
+    "stripes period": (lambda v: Stripes(period=v), lambda l0: 2.0 * l0),
+    "texture wavelength": (lambda v: Texture(wavelength=v), lambda l0: 2.0 * l0),
+    "patches radii": (lambda v: Patches(((0, 0), (1, 0)), (0.3, v), (2, 2)), lambda l0: l0 / np.pi),
+    "grid spacing": (lambda v: Grid(np.ones((3, 3)), spacing=(1.0, v)), lambda l0: l0),
+    "washboard wavelength": (lambda v: Washboard(wavelength=v), lambda l0: 2.0 * l0),
+    "ratchet wavelength": (lambda v: Ratchet(wavelength=v), lambda l0: 2.0 * l0),
+    "terrain wavelength": (lambda v: Terrain(wavelength=v), lambda l0: 2.0 * l0),
+    "cylinder radius": (lambda v: Cylinder(radius=v), lambda l0: l0),
+    "sphere radius": (lambda v: Sphere(radius=v), lambda l0: 1.0 / np.pi),
+}
+
+
+@pytest.mark.parametrize("what", RESOLUTION_BOUNDS)
+@pytest.mark.parametrize("l0", [0.05, 0.125])
+def test_a_chain_resolves_a_part_down_to_its_bound_and_names_the_parameter_below(what, l0):
+    make, bound = RESOLUTION_BOUNDS[what]
+    low = bound(l0)
+    make(low).check_resolution(l0, 1.0)
+    with pytest.raises(ValueError, match=f"^{what} must be >= {low:.6g} "):
+        make(0.99 * low).check_resolution(l0, 1.0)
+
+
+def test_every_preset_is_resolved_by_the_default_worm_and_the_laying_checks_it():
+    for name in {*FRICTION_FIELDS, *SURFACES}:
+        as_substrate(name).check_resolution(0.05, 1.0)
+    with pytest.raises(ValueError, match="^washboard wavelength must be >= 0.5 "):
+        resting_positions(WormParams(n_segments=4), "washboard")
+
+
+# the amplitude of a slope of 1e3 at the defaults: 2 pi a / wavelength on the washboard,
+# r / (1 - r) 2 pi a / (wavelength asin r) on the ratchet's steep face (r = 0.7), and
+# sqrt(2 n_modes) 2 pi a / wavelength bounding the terrain's (16 modes)
+STEEPEST = [
+    (Washboard, 1e3 * 0.25 / (2 * np.pi)),
+    (Ratchet, 1e3 * 0.25 * np.arcsin(0.7) * 0.3 / (0.7 * 2 * np.pi)),
+    (Terrain, 1e3 * 0.5 / (np.sqrt(32.0) * 2 * np.pi)),
+]
+
+
+@pytest.mark.parametrize("surface, amplitude", STEEPEST)
+def test_a_surface_s_slopes_are_bounded_by_a_thousand(surface, amplitude):
+    """The steepest slope (a ratchet's steep face; a bound on a terrain's, the modes' slopes
+    added up) at the defaults' wavelength: up to 1e3 is accepted, beyond is a ValueError."""
+    surface(amplitude=0.9999 * amplitude)
+    with pytest.raises(ValueError, match=f"^{surface.name} amplitude must be in"):
+        surface(amplitude=1.0001 * amplitude)
+
+
+PRESETS_PAGE = Path(__file__).resolve().parents[2] / "docs" / "physics" / "substrates.md"
+
+
+def documented_presets() -> dict[str, dict[str, str]]:
+    """``{preset: {parameter: default cell}}`` of the page's table of presets."""
+    text = PRESETS_PAGE.read_text().split("## The presets", 1)[1].split("\n## ", 1)[0]
+    presets, current = {}, None
+    for line in text.splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if not line.startswith("|") or cells[0] == "Preset" or set("".join(cells)) <= {"-"}:
+            continue
+        if cells[0]:
+            current = cells[0].strip("`")
+            presets[current] = {}
+        if cells[1]:
+            presets[current][cells[1].strip("`")] = cells[2]
+    return presets
+
+
+def test_the_page_s_table_of_presets_gives_every_parameter_with_its_default():
+    documented = documented_presets()
+    classes = {**FRICTION_FIELDS, **SURFACES}
+    assert set(documented) == set(classes)
+    for name, cls in classes.items():
+        defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+        for f in dataclasses.fields(cls):
+            if f.default_factory is not dataclasses.MISSING:
+                defaults[f.name] = f.default_factory()
+        assert set(documented[name]) == set(defaults), name
+        for parameter, default in defaults.items():
+            cell = documented[name][parameter]
+            if isinstance(default, np.ndarray):
+                assert cell == f"ones {default.shape}" and np.all(default == 1.0), name
+            else:
+                assert cell == repr(default), (name, parameter, cell)

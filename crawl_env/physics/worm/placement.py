@@ -25,8 +25,11 @@ SHOOT_ITER = 50
 def resting_positions(params: WormParams, substrate=None, heading: float = 0.0) -> np.ndarray:
     """The stress-free reset on ``substrate`` (the ``substrate=`` keyword's values), head
     along ``heading`` (radians from the chart's ``+x``) at the middle node: ``(n_nodes, 2)``
-    chart coordinates. ``ValueError`` if the surface bends too sharply for the chain."""
-    surface = as_substrate(substrate).surface
+    chart coordinates. ``ValueError`` if the worm's nodes cannot resolve the substrate
+    (``Substrate.check_resolution``) or the surface bends too sharply for the chain."""
+    substrate = as_substrate(substrate)
+    substrate.check_resolution(params.rest_length, params.length)
+    surface = substrate.surface
     flat = straight_positions(params)
     c, s = math.cos(heading), math.sin(heading)
     if surface.is_flat:

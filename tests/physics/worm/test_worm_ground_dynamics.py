@@ -210,9 +210,10 @@ def test_the_paper_wave_on_the_ratchet_converges_as_the_substeps_grow():
 
 def test_a_worm_that_crawls_to_the_sphere_s_bottom_pole_fails_there_and_keeps_its_state():
     """The stereographic chart covers the sphere but its bottom pole (``|q| -> inf``): the
-    paper's wave takes the worm over a small sphere to it, and there the step fails
-    (flagged, the state kept and finite) instead of returning a wrong or NaN state."""
-    radius = 0.3
+    paper's wave takes the worm over the smallest sphere it may lie on (radius L / pi) to
+    it, and there the step fails (flagged, the state kept and finite) instead of returning
+    a wrong or NaN state."""
+    radius = SMALL.length / math.pi
     sphere = Substrate(surface=Sphere(radius=radius))
     x = resting_positions(SMALL, sphere)[None]
     for m in wave(SMALL, 10.0):
