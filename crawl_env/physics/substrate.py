@@ -591,6 +591,12 @@ def _check_nyquist(part, spacing: float) -> None:
         _check_at_least(part, part.wave, getattr(part, part.wave), 2.0 * spacing, why)
 
 
+def _check_round(surface, spacing: float) -> None:
+    """A round surface's radius at least the node spacing."""
+    why = f"the node spacing {spacing:g}: a segment spans at most a radian of it"
+    _check_at_least(surface, "radius", surface.radius, spacing, why)
+
+
 def _check_at_least(part, name: str, value: float, low: float, why: str) -> None:
     if value < low:
         raise ValueError(f"{part.name} {name} must be >= {low:.6g} ({why}), got {value:g}")
@@ -1019,8 +1025,7 @@ class Cylinder(Surface):
         return Cylinder(self.radius, _mirror_angle(self.angle))
 
     def check_resolution(self, spacing: float, extent: float) -> None:
-        why = f"the node spacing {spacing:g}: a segment spans at most a radian of it"
-        _check_at_least(self, "radius", self.radius, spacing, why)
+        _check_round(self, spacing)
 
 
 @dataclass(frozen=True)
@@ -1044,6 +1049,7 @@ class Sphere(Surface):
         return self
 
     def check_resolution(self, spacing: float, extent: float) -> None:
+        _check_round(self, spacing)
         why = (f"the body's length {extent:g} / pi: at rest it lies within the upper "
                f"hemisphere, where the stereographic chart is well conditioned")  # fmt: skip
         _check_at_least(self, "radius", self.radius, extent / math.pi, why)
@@ -1081,7 +1087,7 @@ class Substrate:
         ``spacing`` apart and ``extent`` long cannot resolve this ground: no friction or
         height wavelength below two spacings (the nodes' Nyquist limit), no patch radius
         below ``spacing / pi``, no grid cell below ``spacing``, a cylinder's radius at
-        least ``spacing``, a sphere's at least ``extent / pi``."""
+        least ``spacing``, a sphere's at least that and ``extent / pi``."""
         self.friction.check_resolution(spacing, extent)
         self.surface.check_resolution(spacing, extent)
 

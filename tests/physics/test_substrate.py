@@ -259,12 +259,12 @@ RESOLUTION_BOUNDS = {
     "ratchet wavelength": (lambda v: Ratchet(wavelength=v), lambda l0: 2.0 * l0),
     "terrain wavelength": (lambda v: Terrain(wavelength=v), lambda l0: 2.0 * l0),
     "cylinder radius": (lambda v: Cylinder(radius=v), lambda l0: l0),
-    "sphere radius": (lambda v: Sphere(radius=v), lambda l0: 1.0 / np.pi),
+    "sphere radius": (lambda v: Sphere(radius=v), lambda l0: max(1.0 / np.pi, l0)),
 }
 
 
 @pytest.mark.parametrize("what", RESOLUTION_BOUNDS)
-@pytest.mark.parametrize("l0", [0.05, 0.125])
+@pytest.mark.parametrize("l0", [0.05, 0.125, 0.5])
 def test_a_chain_resolves_a_part_down_to_its_bound_and_names_the_parameter_below(what, l0):
     make, bound = RESOLUTION_BOUNDS[what]
     low = bound(l0)
