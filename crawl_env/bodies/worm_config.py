@@ -233,17 +233,6 @@ def worm_config(
         reset_noise_scale=float(reset_noise_scale),
         friction_control=bool(friction_control),
         min_friction=float(min_friction),
-        substrate=resolved_substrate(substrate, params),
+        # ground the worm's nodes resolve (``Substrate.check_resolution``)
+        substrate=keyword_substrate("substrate", substrate, params.rest_length, params.length),
     )
-
-
-def resolved_substrate(value, params: WormParams) -> Substrate:
-    """The ``substrate`` keyword as a ``Substrate`` the worm's nodes resolve
-    (``Substrate.check_resolution`` at its rest length and length): a one-line
-    ``ValueError`` beginning with ``substrate`` otherwise."""
-    substrate = keyword_substrate("substrate", value)
-    try:
-        substrate.check_resolution(params.rest_length, params.length)
-    except ValueError as error:
-        raise ValueError(f"substrate: {error}") from None
-    return substrate

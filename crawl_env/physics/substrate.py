@@ -748,8 +748,9 @@ class Patches(FrictionField):
             check_real("radii", r, low=1.0 / SCALE, high=SCALE)
         for m in self.multipliers:
             check_real("multipliers", m, low=1e-3, high=1e3)
-        if not 1 <= self.table.shape[0] <= 256:
-            raise ValueError(f"patches: 1 to 256 patches, got {self.table.shape[0]}")
+        count = self.table.shape[0]  # the three agree (``table`` checks it)
+        if not 1 <= count <= 256:
+            raise ValueError(f"patches: 1 to 256 patches, got {count}")
 
     @property
     def table(self) -> np.ndarray:
@@ -1161,11 +1162,15 @@ def as_substrate(value) -> Substrate:
     raise ValueError(f"substrate must be None, a preset name, a dict or a Substrate, got {value!r}")
 
 
-def keyword_substrate(name: str, value) -> Substrate:
-    """``as_substrate(value)`` for the keyword ``name``: its errors (a preset's own range
+def keyword_substrate(name: str, value, spacing=None, extent=None) -> Substrate:
+    """``as_substrate(value)`` for the keyword ``name``, and with ``spacing`` and ``extent``
+    a body's nodes' (``Substrate.check_resolution``): its errors (a preset's own range
     checks included) as one-line ``ValueError``s that begin with ``name``."""
     try:
-        return as_substrate(value)
+        substrate = as_substrate(value)
+        if spacing is not None:
+            substrate.check_resolution(spacing, extent)
+        return substrate
     except (ValueError, TypeError) as error:
         message = " ".join(str(error).split())
         raise ValueError(message if message.startswith(name) else f"{name}: {message}") from None
